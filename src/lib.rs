@@ -1,1 +1,10 @@
-//! MorphoGen-rs
+//! MorphoGen-rs: the library crates under one roof, for users who embed the whole pipeline.
+//!
+//! XML → [`mjcf`] model → [`physics`] simulator and task → [`rl`] trainer → [`evolution`].
+
+pub use evolution;
+pub use llm;
+pub use mjcf;
+pub use physics;
+pub use rl;
+pub use ted;

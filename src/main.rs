@@ -1,1 +1,90 @@
-fn main() {}
+//! The `morphogen` command-line tool: parses arguments, calls one library function per
+//! subcommand, prints the result. All the work lives in the library crates.
+
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+mod cmd;
+
+/// Design robot bodies: MJCF genotypes evolved by LLM or built-in operators, scored by PPO.
+#[derive(Parser)]
+#[command(name = "morphogen", version, about, long_about = None)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Validate MJCF files: one line per file, exit 1 if any failed.
+    Check(cmd::check::Args),
+    /// Print the canonical XML of an MJCF file.
+    Canon(cmd::canon::Args),
+    /// Print the structure tree of an MJCF file (as used in LLM prompts).
+    Tree(cmd::tree::Args),
+    /// Replay a MuJoCo reference rollout and compare our simulation with it.
+    Crosscheck(cmd::crosscheck::Args),
+    /// Measure throughput.
+    Bench(cmd::bench::Args),
+    /// Roll out a policy (or random/zero actions) and write the trajectory as JSON.
+    Rollout(cmd::rollout::Args),
+    /// Train a controller with PPO.
+    Train(cmd::train::Args),
+    /// Evaluate a trained controller.
+    Eval(cmd::eval::Args),
+    /// Tree edit distance between two robots, or between bracket-notation trees on stdin.
+    Ted(cmd::ted::Args),
+    /// Pairwise structural (TED) and parameter (JSD) diversity of a set of robots.
+    Diversity(cmd::diversity::Args),
+    /// Evolve robot morphologies (the main job).
+    Evolve(cmd::evolve::Args),
+    /// Retrain a run's top designs from scratch over several seeds.
+    Final(cmd::final_eval::Args),
+    /// Compare operators under the same evaluation budget.
+    Experiment(cmd::experiment::Args),
+    /// Write plots, morphology pictures and a Markdown report for a run.
+    Report(cmd::report::Args),
+    /// Write a self-contained HTML viewer for a run, a robot or a trajectory.
+    View(cmd::view::Args),
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Check(args) => cmd::check::run(args),
+        Command::Canon(args) => cmd::canon::run(args),
+        Command::Tree(args) => cmd::tree::run(args),
+        Command::Crosscheck(args) => cmd::crosscheck::run(args),
+        Command::Bench(args) => cmd::bench::run(args),
+        Command::Rollout(args) => cmd::rollout::run(args),
+        Command::Train(args) => cmd::train::run(args),
+        Command::Eval(args) => cmd::eval::run(args),
+        Command::Ted(args) => cmd::ted::run(args),
+        Command::Diversity(args) => cmd::diversity::run(args),
+        Command::Evolve(args) => cmd::evolve::run(args),
+        Command::Final(args) => cmd::final_eval::run(args),
+        Command::Experiment(args) => cmd::experiment::run(args),
+        Command::Report(args) => cmd::report::run(args),
+        Command::View(args) => cmd::view::run(args),
+    };
+    match result {
+        Ok(code) => code,
+        Err(err) => {
+            if is_broken_pipe(&err) {
+                return ExitCode::SUCCESS;
+            }
+            eprintln!("error: {err:#}");
+            ExitCode::from(2)
+        }
+    }
+}
+
+/// `morphogen canon x.xml | head` must not report an error when the pipe closes.
+fn is_broken_pipe(err: &anyhow::Error) -> bool {
+    err.chain().any(|cause| {
+        cause
+            .downcast_ref::<std::io::Error>()
+            .is_some_and(|io| io.kind() == std::io::ErrorKind::BrokenPipe)
+    })
+}
