@@ -5,8 +5,11 @@
 
 #![warn(missing_docs)]
 
+pub mod articulated;
+pub mod rapier;
 pub mod sim;
 pub mod task;
+pub mod tasks;
 
 pub use sim::{Backend, Contact, Energy, SimError, SimOptions, Simulator, build};
 pub use task::{EnvSpec, GraphSpec, MAX_ACTUATORS_PER_NODE, Observation, StepInfo, Task, TaskKind, Transition};

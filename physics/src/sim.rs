@@ -182,6 +182,8 @@ pub fn build(
     model: Arc<Model>,
     options: &SimOptions,
 ) -> Result<Box<dyn Simulator>, SimError> {
-    let _ = (backend, model, options);
-    todo!("backends are wired in by the rapier and articulated issues")
+    match backend {
+        Backend::Articulated => crate::articulated::build(model, options),
+        Backend::Rapier => crate::rapier::build(model, options),
+    }
 }

@@ -1,0 +1,1 @@
+//! The four locomotion tasks (being implemented).
