@@ -1,1 +1,53 @@
-//! placeholder
+//! `llm`: everything MorphoGen needs to use a coding LLM and a critic LLM over any
+//! OpenAI-compatible chat-completions server (llama.cpp, Ollama, vLLM, SGLang, LM Studio, hosted
+//! APIs).
+//!
+//! Layers, bottom up:
+//! - [`LlmConfig`] (serde-loadable config section) and [`ApiKey`] (read from the environment,
+//!   never printed, logged or serialized);
+//! - [`LlmClient`]: one blocking `POST {base_url}/chat/completions` with a concurrency limit,
+//!   exponential backoff with jitter on timeouts, connection errors, 408/409/429/5xx (honouring
+//!   `Retry-After`), fail-fast on other 4xx, and a retry when the model stops at the token limit
+//!   or answers nothing;
+//! - [`split_thinking`] and [`extract_xml`]: the answer without `<think>…</think>`-style
+//!   reasoning, and the `<mujoco>…</mujoco>` document inside it;
+//! - [`CallLog`]: every HTTP attempt appended to `llm_calls.jsonl` with token usage and latency,
+//!   plus running [`TokenTotals`];
+//! - [`PromptSet`]: the paper's Appendix C prompts as templates with named fields, built in or
+//!   loaded from a directory;
+//! - [`converse`]: the bounded repair conversation ("the previous answer failed: …");
+//! - [`LlmOperator`]: mutation, crossover and critique in one call each — what the evolution
+//!   engine's operator and critic adapters call;
+//! - [`local_server`]: start a real llama.cpp server (the `xllamacpp` wheel) for tests and
+//!   offline use.
+#![warn(missing_docs)]
+
+mod client;
+mod config;
+mod error;
+mod extract;
+mod key;
+mod limiter;
+pub mod local_server;
+mod log;
+mod operator;
+mod prompts;
+mod repair;
+mod retry;
+mod thinking;
+mod time;
+mod wire;
+
+pub use client::{CallContext, ChatReply, ChatRequest, LlmClient};
+pub use config::LlmConfig;
+pub use error::LlmError;
+pub use extract::{ExtractError, extract_xml};
+pub use key::ApiKey;
+pub use log::{CallLog, CallRecord, TokenTotals};
+pub use operator::{
+    Accepted, CallTag, CriticInput, HistoryEntry, LlmOperator, MorphologyInfo, format_history,
+};
+pub use prompts::{Fields, PromptError, PromptKind, PromptSet, Template};
+pub use repair::{Rejected, Repaired, converse};
+pub use thinking::{SplitAnswer, split_thinking};
+pub use wire::{Message, Role, Usage};
