@@ -1,1 +1,108 @@
-//! The four locomotion tasks (being implemented).
+//! The four locomotion benchmarks (hopper, ant, swimmer, gap crosser) for any robot, and the
+//! vectorized pool PPO samples from.
+//!
+//! Entry points: [`make`] builds one [`Task`] for a robot; [`VecEnv`] steps N of them in
+//! parallel. Each task is a small definition module ([`hopper`], [`ant`], [`swimmer`], [`gap`]:
+//! the task's own numbers, from Transform2Act); the shared machinery is split by concern:
+//! [`robot`] (which robots a task accepts and their graph layout), [`terrain`] (the world and
+//! the gap terrain), [`observation`], [`reward`], [`termination`], [`reset`], and [`env`] (the
+//! one `Task` implementation). `docs/tasks.md` describes every rule and feature.
+
+use std::sync::Arc;
+
+use mjcf::Model;
+
+use crate::sim::{Backend, SimError};
+use crate::task::{Task, TaskKind};
+
+pub mod ant;
+pub mod env;
+pub mod gap;
+pub mod geometry;
+pub mod hopper;
+pub mod observation;
+pub mod options;
+pub mod reset;
+pub mod reward;
+pub mod robot;
+pub mod swimmer;
+pub mod termination;
+pub mod terrain;
+pub mod vec_env;
+
+pub use env::{LocomotionTask, Setup};
+pub use options::{HeightBounds, TaskOptions, TaskParams, WorldPhysics};
+pub use robot::RootKind;
+pub use terrain::{GapTerrain, WorldKind};
+pub use vec_env::{EpisodeStats, VecEnv, VecEnvOptions};
+
+/// Why a task cannot be built.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum TaskError {
+    /// The robot does not fit the task (wrong root, unsupported joints, no actuators, ...).
+    #[error("the {task} task cannot run this robot: {reason}")]
+    UnsupportedRobot {
+        /// The task.
+        task: TaskKind,
+        /// What is wrong, naming the body or joint.
+        reason: String,
+    },
+    /// The options are unusable.
+    #[error("bad task options: {0}")]
+    BadOptions(String),
+    /// The simulator refused the model or failed while placing the robot.
+    #[error(transparent)]
+    Sim(#[from] SimError),
+}
+
+/// A task's own values; one constant per task module.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TaskDef {
+    /// The root the task requires.
+    pub root: RootKind,
+    /// The world it runs in.
+    pub world: WorldKind,
+    /// Reset noise half-width.
+    pub reset_noise: f64,
+    /// Alive bonus per step.
+    pub alive_bonus: f64,
+    /// Control-cost weight.
+    pub ctrl_cost_weight: f64,
+    /// Healthy root-height range.
+    pub height_bounds: Option<HeightBounds>,
+    /// Largest healthy tilt (degrees).
+    pub max_tilt_deg: Option<f64>,
+    /// Lift the robot clear of the ground at reset.
+    pub lift_until_clear: bool,
+    /// Free root placed this far above touching the ground at reset.
+    pub reset_clearance: Option<f64>,
+    /// Gap phase period.
+    pub phase_period: Option<f64>,
+    /// World physics.
+    pub physics: WorldPhysics,
+}
+
+/// The definition of `kind`.
+pub fn definition(kind: TaskKind) -> &'static TaskDef {
+    match kind {
+        TaskKind::Hopper => &hopper::DEF,
+        TaskKind::Ant => &ant::DEF,
+        TaskKind::Swimmer => &swimmer::DEF,
+        TaskKind::Gap => &gap::DEF,
+    }
+}
+
+/// Builds task `kind` for the robot in `model` on `backend`. The model is copied into the task's
+/// world (see [`TaskOptions::task_physics`] and `docs/tasks.md`); the robot is checked (a robot
+/// the task cannot run is [`TaskError::UnsupportedRobot`] with the reason). Call
+/// [`Task::reset`] before the first step.
+pub fn make(
+    kind: TaskKind,
+    model: Arc<Model>,
+    backend: Backend,
+    options: &TaskOptions,
+) -> Result<Box<dyn Task>, TaskError> {
+    let (setup, sim) = Setup::new(kind, model, backend, options)?;
+    Ok(Box::new(LocomotionTask::new(setup, sim)))
+}
