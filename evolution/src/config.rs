@@ -1,0 +1,399 @@
+//! The run configuration: one struct, serialisable to `config.json` in the run directory and
+//! loadable from a JSON config file (`--config FILE`). Every field has a documented default;
+//! a config file may give any subset of the fields (the rest keep their defaults) and unknown
+//! field names are an error, so a typo never silently does nothing.
+
+use std::path::{Path, PathBuf};
+
+use physics::Backend;
+
+use crate::error::{EvolutionError, Result};
+
+/// Which variation operators produce offspring.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum OperatorKind {
+    /// The built-in semantic operator (physically meaningful tree edits guided by the critic).
+    Builtin,
+    /// NGE's semantically blind graph operators (add node / delete subtree / perturb).
+    Blind,
+    /// Random graph search: every child is a fresh random design.
+    Rgs,
+    /// The coding LLM (mutation and crossover) with the critic LLM.
+    Llm,
+}
+
+impl OperatorKind {
+    /// The lowercase name used on the command line and in files.
+    pub fn name(self) -> &'static str {
+        match self {
+            OperatorKind::Builtin => "builtin",
+            OperatorKind::Blind => "blind",
+            OperatorKind::Rgs => "rgs",
+            OperatorKind::Llm => "llm",
+        }
+    }
+}
+
+impl std::fmt::Display for OperatorKind {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl std::str::FromStr for OperatorKind {
+    type Err = String;
+    fn from_str(s: &str) -> std::result::Result<Self, Self::Err> {
+        match s {
+            "builtin" => Ok(OperatorKind::Builtin),
+            "blind" => Ok(OperatorKind::Blind),
+            "rgs" => Ok(OperatorKind::Rgs),
+            "llm" => Ok(OperatorKind::Llm),
+            other => Err(format!(
+                "unknown operator `{other}` (expected builtin, blind, rgs or llm)"
+            )),
+        }
+    }
+}
+
+/// How the parent pool of an island is formed each generation (comprehensive sampling, §4.1).
+/// The three shares are normalised, so only their ratios matter.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct SamplingConfig {
+    /// Parents in the pool (default: 4; capped by the island's size).
+    pub pool_size: usize,
+    /// Share of the pool taken by elitism: the top individuals by fitness (default: 0.5).
+    pub elite: f64,
+    /// Share taken by diversity: individuals that maximise tree edit distance to the others
+    /// (default: 0.25).
+    pub diverse: f64,
+    /// Share drawn uniformly at random from the rest (default: 0.25).
+    pub random: f64,
+}
+
+impl Default for SamplingConfig {
+    fn default() -> Self {
+        SamplingConfig {
+            pool_size: 4,
+            elite: 0.5,
+            diverse: 0.25,
+            random: 0.25,
+        }
+    }
+}
+
+/// Ring migration between islands: every `interval` generations, island `i` sends copies of
+/// its best non-migrant individuals to island `i + 1 (mod m)`. Migrants never migrate again.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct MigrationConfig {
+    /// Generations between migrations; 0 disables migration (default: 2).
+    pub interval: u32,
+    /// Fraction of an island's members sent (rounded up to at least one) (default: 0.2).
+    pub rate: f64,
+}
+
+impl Default for MigrationConfig {
+    fn default() -> Self {
+        MigrationConfig {
+            interval: 2,
+            rate: 0.2,
+        }
+    }
+}
+
+/// The two-stage proxy fitness (§4.2, Appendix F).
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct FitnessConfig {
+    /// PPO environment steps to train the base controller π0 on the seed designs
+    /// (default: 60 000).
+    pub pretrain_steps: u64,
+    /// Load π0 from this directory instead of training it (default: none).
+    pub pi0: Option<PathBuf>,
+    /// PPO environment steps of stage-2 fine-tuning of the parent's policy on a child
+    /// (default: 8 000).
+    pub finetune_steps: u64,
+    /// A child whose stage-1 (zero-shot) score is below this fraction of its parent's fitness
+    /// stops after stage 1 (default: 0.3).
+    pub stage1_threshold: f64,
+    /// Evaluation episodes per score (deterministic policy, different reset noise)
+    /// (default: 2).
+    pub episodes: usize,
+    /// Control steps per evaluation episode (default: 1000, the paper's horizon).
+    pub horizon: usize,
+}
+
+impl Default for FitnessConfig {
+    fn default() -> Self {
+        FitnessConfig {
+            pretrain_steps: 60_000,
+            pi0: None,
+            finetune_steps: 8_000,
+            stage1_threshold: 0.3,
+            episodes: 2,
+            horizon: 1000,
+        }
+    }
+}
+
+/// Where and how evaluations run.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct EvaluationConfig {
+    /// Evaluations at once; 0 = one per available core (default: 0). Each holds one design's
+    /// simulation and one policy copy, so this also bounds memory.
+    pub workers: usize,
+    /// Wall-clock budget of one evaluation in seconds; an evaluation that exceeds it is killed
+    /// and the candidate rejected (default: 600).
+    pub timeout_seconds: f64,
+    /// Run each evaluation in its own process so a hang can be killed and a crash cannot take
+    /// the run down (default: true). In-process evaluation cannot stop a hung evaluation.
+    pub subprocess: bool,
+}
+
+impl Default for EvaluationConfig {
+    fn default() -> Self {
+        EvaluationConfig {
+            workers: 0,
+            timeout_seconds: 600.0,
+            subprocess: true,
+        }
+    }
+}
+
+impl EvaluationConfig {
+    /// The number of parallel evaluations this config asks for.
+    pub fn effective_workers(&self) -> usize {
+        if self.workers > 0 {
+            self.workers
+        } else {
+            std::thread::available_parallelism().map_or(1, |n| n.get())
+        }
+    }
+}
+
+/// Checks every candidate must pass before it costs simulation time.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct ValidationConfig {
+    /// Physics steps of the stability rollout (zero then random controls) (default: 400).
+    pub stability_steps: usize,
+    /// Bounds on the design (default: the task's bounds, see [`crate::bounds::DesignBounds::for_task`]).
+    pub bounds: Option<crate::bounds::DesignBounds>,
+}
+
+impl Default for ValidationConfig {
+    fn default() -> Self {
+        ValidationConfig {
+            stability_steps: 400,
+            bounds: None,
+        }
+    }
+}
+
+/// Settings of the LLM operators (`--operator llm`), read by the `llm` crate's wiring.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct LlmSettings {
+    /// Base URL of an OpenAI-compatible API, e.g. `http://127.0.0.1:8080/v1` (default: none).
+    pub url: Option<String>,
+    /// Model name sent with each request (default: none).
+    pub model: Option<String>,
+    /// Directory of prompt templates replacing `assets/prompts/` (default: none).
+    pub prompts: Option<PathBuf>,
+    /// Sampling temperature (default: 0.7).
+    pub temperature: f64,
+    /// Maximum completion tokens (default: 4096).
+    pub max_tokens: u32,
+    /// Per-request timeout in seconds (default: 300).
+    pub timeout_seconds: f64,
+    /// Repair turns after an invalid answer (default: 2).
+    pub repair_attempts: u32,
+}
+
+impl Default for LlmSettings {
+    fn default() -> Self {
+        LlmSettings {
+            url: None,
+            model: None,
+            prompts: None,
+            temperature: 0.7,
+            max_tokens: 4096,
+            timeout_seconds: 300.0,
+            repair_attempts: 2,
+        }
+    }
+}
+
+/// A whole run's configuration.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct EvolutionConfig {
+    /// Task name: hopper, ant, swimmer, gap, or a custom task's name (default: hopper).
+    pub task: String,
+    /// Physics backend (default: articulated).
+    pub backend: Backend,
+    /// Run seed; the same seed and config give the same run (default: 1).
+    pub seed: u64,
+    /// Number of islands m (default: 2).
+    pub islands: usize,
+    /// Individuals kept per island n (default: 6).
+    pub island_size: usize,
+    /// Generations after the seed generation (default: 6).
+    pub generations: u32,
+    /// Offspring per island per generation (default: 4).
+    pub offspring: usize,
+    /// Variation operator (default: builtin).
+    pub operator: OperatorKind,
+    /// Probability that an offspring comes from crossover rather than mutation, when the pool
+    /// has two or more parents (default: 0.25).
+    pub crossover_rate: f64,
+    /// Directory of seed designs (`*.xml`) (default: `assets/seeds/<task>/`).
+    pub seeds_dir: Option<PathBuf>,
+    /// Parent-pool sampling.
+    pub sampling: SamplingConfig,
+    /// Migration between islands.
+    pub migration: MigrationConfig,
+    /// Proxy fitness.
+    pub fitness: FitnessConfig,
+    /// Evaluation workers and budgets.
+    pub evaluation: EvaluationConfig,
+    /// Candidate validation.
+    pub validation: ValidationConfig,
+    /// LLM operator settings.
+    pub llm: LlmSettings,
+}
+
+impl Default for EvolutionConfig {
+    fn default() -> Self {
+        EvolutionConfig {
+            task: "hopper".into(),
+            backend: Backend::Articulated,
+            seed: 1,
+            islands: 2,
+            island_size: 6,
+            generations: 6,
+            offspring: 4,
+            operator: OperatorKind::Builtin,
+            crossover_rate: 0.25,
+            seeds_dir: None,
+            sampling: SamplingConfig::default(),
+            migration: MigrationConfig::default(),
+            fitness: FitnessConfig::default(),
+            evaluation: EvaluationConfig::default(),
+            validation: ValidationConfig::default(),
+            llm: LlmSettings::default(),
+        }
+    }
+}
+
+impl EvolutionConfig {
+    /// Reads a JSON config file (any subset of the fields).
+    pub fn from_file(path: &Path) -> Result<Self> {
+        let text = std::fs::read_to_string(path).map_err(|e| EvolutionError::io(path, e))?;
+        serde_json::from_str(&text)
+            .map_err(|e| EvolutionError::Config(format!("{}: {e}", path.display())))
+    }
+
+    /// Checks ranges and consistency; every problem is named.
+    pub fn validate(&self) -> Result<()> {
+        let mut problems = Vec::new();
+        if self.task.trim().is_empty() {
+            problems.push("task must not be empty".to_string());
+        }
+        if self.islands == 0 {
+            problems.push("islands must be at least 1".into());
+        }
+        if self.island_size == 0 {
+            problems.push("island_size must be at least 1".into());
+        }
+        if self.offspring == 0 {
+            problems.push("offspring must be at least 1".into());
+        }
+        if !(0.0..=1.0).contains(&self.crossover_rate) {
+            problems.push(format!(
+                "crossover_rate {} is not in [0, 1]",
+                self.crossover_rate
+            ));
+        }
+        let s = &self.sampling;
+        if s.pool_size == 0 {
+            problems.push("sampling.pool_size must be at least 1".into());
+        }
+        for (name, v) in [
+            ("elite", s.elite),
+            ("diverse", s.diverse),
+            ("random", s.random),
+        ] {
+            if !(v.is_finite() && v >= 0.0) {
+                problems.push(format!("sampling.{name} {v} must be a non-negative number"));
+            }
+        }
+        if s.elite + s.diverse + s.random <= 0.0 {
+            problems.push("sampling shares elite + diverse + random must be positive".into());
+        }
+        if !(0.0..=1.0).contains(&self.migration.rate) {
+            problems.push(format!(
+                "migration.rate {} is not in [0, 1]",
+                self.migration.rate
+            ));
+        }
+        let f = &self.fitness;
+        if !f.stage1_threshold.is_finite() {
+            problems.push("fitness.stage1_threshold must be finite".into());
+        }
+        if f.episodes == 0 {
+            problems.push("fitness.episodes must be at least 1".into());
+        }
+        if f.horizon == 0 {
+            problems.push("fitness.horizon must be at least 1".into());
+        }
+        if !(self.evaluation.timeout_seconds.is_finite() && self.evaluation.timeout_seconds > 0.0) {
+            problems.push(format!(
+                "evaluation.timeout_seconds {} must be positive",
+                self.evaluation.timeout_seconds
+            ));
+        }
+        if problems.is_empty() {
+            Ok(())
+        } else {
+            Err(EvolutionError::Config(problems.join("; ")))
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn partial_config_keeps_defaults() {
+        let c: EvolutionConfig =
+            serde_json::from_str(r#"{"islands": 3, "sampling": {"elite": 1.0}}"#).unwrap();
+        assert_eq!(c.islands, 3);
+        assert_eq!(c.sampling.elite, 1.0);
+        assert_eq!(c.sampling.pool_size, SamplingConfig::default().pool_size);
+        assert_eq!(c.offspring, EvolutionConfig::default().offspring);
+    }
+
+    #[test]
+    fn unknown_field_is_an_error() {
+        let err = serde_json::from_str::<EvolutionConfig>(r#"{"islandz": 3}"#).unwrap_err();
+        assert!(err.to_string().contains("islandz"), "{err}");
+    }
+
+    #[test]
+    fn validate_names_every_problem() {
+        let c = EvolutionConfig {
+            islands: 0,
+            crossover_rate: 2.0,
+            ..Default::default()
+        };
+        let msg = c.validate().unwrap_err().to_string();
+        assert!(msg.contains("islands"), "{msg}");
+        assert!(msg.contains("crossover_rate"), "{msg}");
+        assert!(EvolutionConfig::default().validate().is_ok());
+    }
+}

@@ -1,0 +1,45 @@
+//! Runs a batch of evaluations in parallel on a bounded number of workers, in request order,
+//! surviving panics.
+
+use std::panic::AssertUnwindSafe;
+
+use rayon::prelude::*;
+
+use super::{EvalRequest, EvalResult, Evaluator};
+
+/// Evaluates every request with at most `workers` at once; results come back in request
+/// order. A panicking evaluation becomes a failed result naming the panic. `done` is called
+/// after each evaluation (from worker threads).
+pub fn evaluate_all(
+    evaluator: &dyn Evaluator,
+    requests: &[EvalRequest],
+    workers: usize,
+    done: &(dyn Fn() + Sync),
+) -> Vec<EvalResult> {
+    let run = || {
+        requests
+            .par_iter()
+            .with_max_len(1)
+            .map(|req| {
+                let r = std::panic::catch_unwind(AssertUnwindSafe(|| evaluator.evaluate(req)))
+                    .unwrap_or_else(|panic| {
+                        let msg = panic
+                            .downcast_ref::<String>()
+                            .cloned()
+                            .or_else(|| panic.downcast_ref::<&str>().map(|s| s.to_string()))
+                            .unwrap_or_else(|| "unknown panic".into());
+                        EvalResult::failed(format!("evaluation panicked: {msg}"))
+                    });
+                done();
+                r
+            })
+            .collect()
+    };
+    match rayon::ThreadPoolBuilder::new()
+        .num_threads(workers.max(1))
+        .build()
+    {
+        Ok(pool) => pool.install(run),
+        Err(_) => run(),
+    }
+}

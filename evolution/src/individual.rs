@@ -1,0 +1,95 @@
+//! One candidate design and everything the run learned about it. Every candidate, accepted or
+//! rejected, becomes an [`Individual`] and one line of `individuals.jsonl`.
+
+use std::path::PathBuf;
+
+use crate::stats::RolloutStats;
+
+/// Identifier of an individual, unique within a run, assigned in a deterministic order.
+pub type IndividualId = u64;
+
+/// Wall-clock seconds spent on one candidate, by phase.
+#[derive(Debug, Clone, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Timings {
+    /// Producing the XML (operator, LLM call).
+    pub operator: f64,
+    /// Parsing, tree checks and the stability rollout.
+    pub validation: f64,
+    /// Stage 1 (zero-shot) evaluation.
+    pub stage1: f64,
+    /// Stage 2 (fine-tuning and scoring).
+    pub stage2: f64,
+}
+
+impl Timings {
+    /// Total seconds.
+    pub fn total(&self) -> f64 {
+        self.operator + self.validation + self.stage1 + self.stage2
+    }
+}
+
+/// A candidate design.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Individual {
+    /// Unique id.
+    pub id: IndividualId,
+    /// Generation it was born in (0 = seed designs).
+    pub generation: u32,
+    /// Island it lives on (a child always lands on its first parent's island).
+    pub island: usize,
+    /// Parent ids (empty for seeds; one for a mutation or a migrant copy; several for a
+    /// crossover).
+    pub parents: Vec<IndividualId>,
+    /// What made it: `seed`, `migration`, or `<operator>:<edit>` (e.g. `builtin:scale_length`).
+    pub operator: String,
+    /// Canonical XML (the genotype), or the raw text when it did not parse.
+    pub xml: String,
+    /// Hash of the canonical XML (dedupe and cache key); empty when it did not parse.
+    pub xml_hash: String,
+    /// Structure tree text (bodies, joints, limbs), as shown to an LLM.
+    pub tree: String,
+    /// The critique that guided the operator that made it (its parent's critique).
+    pub guidance: Option<String>,
+    /// The critic's assessment of this individual's own rollout (guides its children).
+    pub critique: Option<crate::critic::Critique>,
+    /// Stage-1 score: the parent's policy driving this design zero-shot.
+    pub stage1: Option<f64>,
+    /// Stage-2 score: after fine-tuning the parent's policy on this design.
+    pub stage2: Option<f64>,
+    /// Proxy fitness: stage 2 when reached, else stage 1; `None` when rejected.
+    pub fitness: Option<f64>,
+    /// Policy checkpoint (relative to the run directory) its children start from.
+    pub policy: Option<PathBuf>,
+    /// Why it was rejected (`None` when accepted).
+    pub rejection_reason: Option<String>,
+    /// Whether it arrived on its island by migration (migrants never migrate again).
+    pub migrant: bool,
+    /// Statistics of its scored rollout (for the critic and reports).
+    pub stats: Option<RolloutStats>,
+    /// Whether its fitness came from the fitness cache (an identical design seen before).
+    pub cached: bool,
+    /// Seconds by phase.
+    pub timings: Timings,
+    /// Total seconds spent on it.
+    pub seconds: f64,
+}
+
+impl Individual {
+    /// Whether it passed validation and has a fitness.
+    pub fn accepted(&self) -> bool {
+        self.fitness.is_some() && self.rejection_reason.is_none()
+    }
+
+    /// Its fitness, or −∞ for a rejected individual (for sorting).
+    pub fn fitness_or_min(&self) -> f64 {
+        self.fitness.unwrap_or(f64::NEG_INFINITY)
+    }
+}
+
+/// Orders individuals best first: by fitness (descending), ties by id (ascending), so every
+/// ranking in a run is deterministic.
+pub fn best_first(a: &Individual, b: &Individual) -> std::cmp::Ordering {
+    b.fitness_or_min()
+        .total_cmp(&a.fitness_or_min())
+        .then(a.id.cmp(&b.id))
+}

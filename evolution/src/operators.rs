@@ -1,0 +1,67 @@
+//! Variation operators: the traits every operator implements (built-in semantic, NGE blind,
+//! RGS, and the LLM operators from the `llm` crate), and what they return.
+
+use rand_chacha::ChaCha8Rng;
+
+use crate::bounds::DesignBounds;
+use crate::critic::Critique;
+use crate::individual::Individual;
+
+/// Everything an operator may read besides its parents.
+#[derive(Debug, Clone, Copy)]
+pub struct OperatorContext<'a> {
+    /// Task name.
+    pub task: &'a str,
+    /// Bounds the child must stay inside.
+    pub bounds: &'a DesignBounds,
+    /// Generation the child is born in.
+    pub generation: u32,
+    /// Island the child lands on.
+    pub island: usize,
+    /// The island's current members, best first (the "evolution history" of an LLM prompt).
+    pub history: &'a [Individual],
+}
+
+/// An operator's product.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Offspring {
+    /// The child's XML.
+    pub xml: String,
+    /// Which edit made it (`scale_length`, `graft`, `llm_mutation`, ...); recorded as
+    /// `<operator>:<edit>`.
+    pub edit: String,
+}
+
+/// Why an operator could not produce a child (the candidate is recorded as rejected with
+/// this reason).
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{0}")]
+pub struct OperatorError(pub String);
+
+/// Mutation: one parent (and the critique of it) → one child.
+pub trait Mutate: Send + Sync {
+    /// Short name recorded in `individuals.jsonl` (`builtin`, `blind`, `rgs`, `llm`).
+    fn name(&self) -> &str;
+    /// Produces a child of `parent`, guided by `critique` when given.
+    fn mutate(
+        &self,
+        parent: &Individual,
+        critique: Option<&Critique>,
+        ctx: &OperatorContext<'_>,
+        rng: &mut ChaCha8Rng,
+    ) -> Result<Offspring, OperatorError>;
+}
+
+/// Crossover: several parents → one child.
+pub trait Crossover: Send + Sync {
+    /// Short name recorded in `individuals.jsonl`.
+    fn name(&self) -> &str;
+    /// Produces a child combining `parents` (at least two; the first is the "current" one
+    /// whose policy the child inherits).
+    fn crossover(
+        &self,
+        parents: &[&Individual],
+        ctx: &OperatorContext<'_>,
+        rng: &mut ChaCha8Rng,
+    ) -> Result<Offspring, OperatorError>;
+}
