@@ -1,0 +1,55 @@
+<!-- Gym-style planar walker (torso and two 3-segment legs; 6 motors). Geometry of Gymnasium's
+     Walker2d-v5 walker2d.xml (MIT), with motors named after their joints. Angles in degrees.
+     Gap-crosser seed: placed for the gap terrain, whose platform tops are at z = 0.5 (the floor
+     plane here stands in for them; the gap task replaces every world geom with its terrain). -->
+<mujoco model="walker2d_gap">
+  <compiler angle="degree" inertiafromgeom="true" autolimits="true"/>
+  <option timestep="0.002" integrator="RK4"/>
+  <default>
+    <joint armature="0.01" damping="0.1" limited="true"/>
+    <geom contype="1" conaffinity="0" condim="3" density="1000" friction="0.7 0.1 0.1" rgba="0.8 0.6 0.4 1"/>
+    <motor ctrllimited="true" ctrlrange="-1 1"/>
+  </default>
+  <worldbody>
+    <light name="sun" pos="0 0 1.3" dir="0 0 -1" directional="true" diffuse="1 1 1" specular="0.1 0.1 0.1"/>
+    <geom name="floor" type="plane" pos="0 0 0.5" size="40 40 40" conaffinity="1" rgba="0.8 0.9 0.8 1"/>
+    <body name="torso" pos="0 0 1.75">
+      <joint name="rootx" type="slide" axis="1 0 0" limited="false" armature="0" damping="0"/>
+      <joint name="rootz" type="slide" axis="0 0 1" ref="1.75" limited="false" armature="0" damping="0"/>
+      <joint name="rooty" type="hinge" axis="0 1 0" limited="false" armature="0" damping="0"/>
+      <geom name="torso_geom" type="capsule" size="0.05 0.2" friction="0.9"/>
+      <body name="thigh" pos="0 0 -0.2">
+        <joint name="thigh_joint" type="hinge" axis="0 -1 0" range="-150 0"/>
+        <geom name="thigh_geom" type="capsule" pos="0 0 -0.225" size="0.05 0.225" friction="0.9"/>
+        <body name="leg" pos="0 0 -0.7">
+          <joint name="leg_joint" type="hinge" axis="0 -1 0" pos="0 0 0.25" range="-150 0"/>
+          <geom name="leg_geom" type="capsule" size="0.04 0.25" friction="0.9"/>
+          <body name="foot" pos="0.2 0 -0.35">
+            <joint name="foot_joint" type="hinge" axis="0 -1 0" pos="-0.2 0 0.1" range="-45 45"/>
+            <geom name="foot_geom" type="capsule" fromto="-0.2 0 0.1 0 0 0.1" size="0.06" friction="0.9"/>
+          </body>
+        </body>
+      </body>
+      <body name="thigh_left" pos="0 0 -0.2">
+        <joint name="thigh_left_joint" type="hinge" axis="0 -1 0" range="-150 0"/>
+        <geom name="thigh_left_geom" type="capsule" pos="0 0 -0.225" size="0.05 0.225" friction="0.9" rgba="0.7 0.3 0.6 1"/>
+        <body name="leg_left" pos="0 0 -0.7">
+          <joint name="leg_left_joint" type="hinge" axis="0 -1 0" pos="0 0 0.25" range="-150 0"/>
+          <geom name="leg_left_geom" type="capsule" size="0.04 0.25" friction="0.9" rgba="0.7 0.3 0.6 1"/>
+          <body name="foot_left" pos="0.2 0 -0.35">
+            <joint name="foot_left_joint" type="hinge" axis="0 -1 0" pos="-0.2 0 0.1" range="-45 45"/>
+            <geom name="foot_left_geom" type="capsule" fromto="-0.2 0 0.1 0 0 0.1" size="0.06" friction="1.9" rgba="0.7 0.3 0.6 1"/>
+          </body>
+        </body>
+      </body>
+    </body>
+  </worldbody>
+  <actuator>
+    <motor name="thigh_joint" joint="thigh_joint" gear="100"/>
+    <motor name="leg_joint" joint="leg_joint" gear="100"/>
+    <motor name="foot_joint" joint="foot_joint" gear="100"/>
+    <motor name="thigh_left_joint" joint="thigh_left_joint" gear="100"/>
+    <motor name="leg_left_joint" joint="leg_left_joint" gear="100"/>
+    <motor name="foot_left_joint" joint="foot_left_joint" gear="100"/>
+  </actuator>
+</mujoco>
