@@ -13,7 +13,7 @@ pub struct DesignBounds {
     pub root_radius: [f64; 2],
     /// Length of a limb capsule (end to end, without the caps), m (default: [0.04, 1.2]).
     pub limb_length: [f64; 2],
-    /// Actuator gear (default: [20, 400]).
+    /// Actuator gear (default: [10, 400]; T2A uses [20, 400], the NGE hopper seed has 10).
     pub gear: [f64; 2],
     /// Half-width of a hinge's range, rad (default: [0.087, 6.2832], 5° to 360°).
     pub joint_half_range: [f64; 2],
@@ -31,7 +31,7 @@ impl Default for DesignBounds {
             radius: [0.03, 0.08],
             root_radius: [0.02, 0.4],
             limb_length: [0.04, 1.2],
-            gear: [20.0, 400.0],
+            gear: [10.0, 400.0],
             joint_half_range: [5f64.to_radians(), 360f64.to_radians()],
             bodies: [2, 14],
             max_depth: 4,
@@ -54,7 +54,7 @@ impl DesignBounds {
             "swimmer" => DesignBounds {
                 radius: [0.06, 0.20],
                 limb_length: [0.1, 3.0],
-                gear: [20.0, 300.0],
+                gear: [10.0, 300.0],
                 ..DesignBounds::default()
             },
             _ => DesignBounds::default(),

@@ -18,6 +18,7 @@ pub mod bounds;
 pub mod config;
 pub mod critic;
 pub mod design;
+pub mod edits;
 pub mod engine;
 pub mod error;
 pub mod evaluate;
