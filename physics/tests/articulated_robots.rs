@@ -96,7 +96,11 @@ fn ant_drop_matches_mujoco() {
         (z - z_ref).abs() <= 0.005,
         "resting torso height {z} vs MuJoCo {z_ref}"
     );
-    assert!(out.worst_all <= 1e-5, "ant trajectory off by {}", out.worst_all);
+    assert!(
+        out.worst_all <= 1e-5,
+        "ant trajectory off by {}",
+        out.worst_all
+    );
     // it settles on its four ankles at their limits, like MuJoCo
     for (k, adr) in [8usize, 10, 12, 14].into_iter().enumerate() {
         let a = out.final_qpos[adr];
