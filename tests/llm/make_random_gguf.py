@@ -5,7 +5,8 @@ llama.cpp serves it at thousands of tokens/s and its output is deterministic gar
 `grammar` request field can force that garbage into well-formed XML).
 
 Usage: make_random_gguf.py OUT.gguf [SEED]
-(After the team's shared/tools/make_random_gguf.py, which CI cannot see.)
+(After the team's shared/tools/make_random_gguf.py, which CI cannot see; context raised from 2048 to 8192
+tokens because the byte-level vocab turns the Appendix C prompts into ~2,000+ tokens.)
 """
 import sys
 
@@ -15,7 +16,7 @@ from gguf import GGUFWriter, LlamaFileType, TokenType
 out = sys.argv[1] if len(sys.argv) > 1 else "random-tiny-llama.gguf"
 seed = int(sys.argv[2]) if len(sys.argv) > 2 else 0
 rng = np.random.default_rng(seed)
-n_embd, n_layer, n_head, n_head_kv, n_ff, n_ctx = 64, 2, 4, 2, 128, 2048
+n_embd, n_layer, n_head, n_head_kv, n_ff, n_ctx = 64, 2, 4, 2, 128, 8192
 head_dim = n_embd // n_head
 
 # Vocab: 3 specials, 256 byte-fallback tokens, printable ASCII pieces, a few MJCF-ish pieces.

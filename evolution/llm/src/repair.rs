@@ -2,6 +2,9 @@
 //! failure send the validator's message back as a new user turn ("The previous answer failed:
 //! …", the `repair_user.txt` template) — up to `repair_attempts` answers. A final rejection
 //! carries every reason, so the candidate can be recorded as rejected with all of them.
+//! An empty answer (after the client's own length retries) also costs a turn and is asked
+//! again; any other call failure (connection, timeout, 4xx, retries exhausted) ends the
+//! conversation at once.
 
 use thiserror::Error;
 
@@ -55,6 +58,18 @@ pub fn converse<T>(
         ctx.turn = turn;
         let reply = match client.chat(&request, &ctx) {
             Ok(r) => r,
+            // Nothing to repair: count the turn and ask again with the same conversation.
+            Err(e @ LlmError::EmptyContent { .. }) => {
+                reasons.push(format!("turn {turn}: {e}"));
+                if turn == max {
+                    return Err(Rejected {
+                        reasons,
+                        turns: turn,
+                        llm_error: Some(e),
+                    });
+                }
+                continue;
+            }
             Err(e) => {
                 reasons.push(format!("turn {turn}: LLM call failed: {e}"));
                 return Err(Rejected {

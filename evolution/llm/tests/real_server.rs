@@ -1,0 +1,282 @@
+//! The client against a real llama.cpp server (the `xllamacpp` wheel) on 127.0.0.1, serving a
+//! random-weights GGUF made here and, when present, SmolLM2-135M. These assert protocol and
+//! shape, never content: the random model writes bytes, SmolLM2 does not follow instructions.
+//!
+//! Needs `MORPHOGEN_PYTHON` (a Python with `xllamacpp==2026.10.11549` and `gguf==0.19.0`, see
+//! `tests/llm/setup.sh`). Under `CI` a missing interpreter or model is a failure; elsewhere the
+//! tests say loudly that they skipped.
+
+mod common;
+
+use std::path::PathBuf;
+use std::sync::Arc;
+
+use common::{PARENT_XML, SECRET, temp_dir};
+use llm::local_server::{
+    LocalServer, LocalServerConfig, find_smollm2, make_random_gguf, python_from_env,
+};
+use llm::{
+    ApiKey, CallContext, CallLog, CallTag, ChatRequest, LlmClient, LlmConfig, LlmError,
+    LlmOperator, Message, MorphologyInfo, PromptSet, extract_xml,
+};
+use serde_json::json;
+
+fn python() -> Option<PathBuf> {
+    match python_from_env() {
+        Ok(Some(p)) => Some(p),
+        Ok(None) => {
+            eprintln!(
+                "SKIPPED: MORPHOGEN_PYTHON is unset (run tests/llm/setup.sh; required under CI)"
+            );
+            None
+        }
+        Err(e) => panic!("{e}"),
+    }
+}
+
+fn in_ci() -> bool {
+    std::env::var("CI").is_ok_and(|v| !v.is_empty() && v != "0" && v != "false")
+}
+
+const GRAMMAR: &str = r#"root ::= "<mujoco model=\"" [a-z]{1,8} "\"><worldbody>" body{1,3} "</worldbody></mujoco>"
+body ::= "<body name=\"" [a-z]{1,6} "\"><joint type=\"hinge\" range=\"" num " " num "\"/></body>"
+num ::= "-"? [0-9]{1,3}
+"#;
+
+fn config(url: &str) -> LlmConfig {
+    LlmConfig {
+        max_tokens: 24,
+        temperature: 1.0,
+        seed: Some(1),
+        timeout_s: 60.0,
+        max_retries: 2,
+        backoff_base_s: 0.05,
+        backoff_max_s: 0.2,
+        length_retries: 0,
+        repair_attempts: 2,
+        ..LlmConfig::new(url, "random-tiny")
+    }
+}
+
+fn parent() -> MorphologyInfo {
+    MorphologyInfo {
+        xml: PARENT_XML.to_string(),
+        fitness: Some(100.0),
+        structure_tree: "torso\n  hip (hinge)".into(),
+        critic_output: "Widen the hip range.".into(),
+    }
+}
+
+#[test]
+fn random_gguf_server_speaks_the_protocol() {
+    let Some(python) = python() else { return };
+    let dir = temp_dir("real-random");
+    let model = dir.join("random-tiny.gguf");
+    make_random_gguf(&python, &model, 0).unwrap();
+    let key = ApiKey::new(SECRET);
+    let server = LocalServer::start(&LocalServerConfig {
+        python,
+        model,
+        alias: "random-tiny".into(),
+        api_key: key.clone(),
+        ctx: 8192,
+        ..LocalServerConfig::default()
+    })
+    .unwrap();
+    let url = server.base_url().to_string();
+    let log = Arc::new(CallLog::open(dir.join("llm_calls.jsonl")).unwrap());
+
+    // Without the key: a 401, not retried, with the server's message.
+    let anon = LlmClient::with_key(config(&url), None).unwrap();
+    let err = anon
+        .chat(
+            &ChatRequest::new(vec![Message::user("hi")]),
+            &CallContext::new("probe"),
+        )
+        .unwrap_err();
+    assert!(
+        matches!(&err, LlmError::Rejected { status: 401, message, .. } if message.contains("Invalid API Key")),
+        "{err}"
+    );
+
+    let client = Arc::new(
+        LlmClient::with_key(config(&url), key)
+            .unwrap()
+            .with_call_log(log.clone()),
+    );
+    assert!(
+        client
+            .list_models()
+            .unwrap()
+            .contains(&"random-tiny".to_string())
+    );
+
+    // A normal answer: garbage bytes cut at the token limit.
+    let req = ChatRequest::new(vec![
+        Message::system("You rewrite MuJoCo XML."),
+        Message::user("Make the hip range wider."),
+    ]);
+    let a = client.chat(&req, &CallContext::new("probe")).unwrap();
+    assert_eq!(a.finish_reason.as_deref(), Some("length"));
+    assert!(a.truncated);
+    assert_eq!(a.usage.completion_tokens, Some(24));
+    assert!(a.usage.prompt_tokens.is_some_and(|n| n > 5));
+    assert_eq!(a.model.as_deref(), Some("random-tiny"));
+    // The same seed gives the same bytes.
+    let b = client.chat(&req, &CallContext::new("probe")).unwrap();
+    assert_eq!(a.content, b.content);
+
+    // Length retry against the real server: the second attempt asks for twice the tokens.
+    let grow = LlmClient::with_key(
+        LlmConfig {
+            length_retries: 1,
+            max_tokens: 8,
+            ..config(&url)
+        },
+        ApiKey::new(SECRET),
+    )
+    .unwrap()
+    .with_call_log(log.clone());
+    let r = grow.chat(&req, &CallContext::new("length")).unwrap();
+    assert_eq!((r.attempts, r.usage.completion_tokens), (2, Some(16)));
+
+    // A GBNF grammar forces well-formed XML: the operator accepts it on the first turn.
+    let op = LlmOperator::new(
+        client.clone(),
+        Arc::new(PromptSet::builtin().unwrap()),
+        "hopper",
+    );
+    let forced = LlmClient::with_key(
+        LlmConfig {
+            max_tokens: 400,
+            ..config(&url)
+        },
+        ApiKey::new(SECRET),
+    )
+    .unwrap()
+    .with_call_log(log.clone());
+    let mut greq = ChatRequest::new(op.mutation_messages(&parent(), "none yet").unwrap());
+    greq.extra_body.insert("grammar".into(), json!(GRAMMAR));
+    let g = forced.chat(&greq, &CallContext::new("grammar")).unwrap();
+    assert_eq!(g.finish_reason.as_deref(), Some("stop"), "{}", g.content);
+    let xml = extract_xml(&g.answer).unwrap();
+    assert!(
+        xml.starts_with("<mujoco model=\"") && xml.ends_with("</worldbody></mujoco>"),
+        "{xml}"
+    );
+
+    // Garbage through the whole operator: rejected with a reason per turn, nothing crashes.
+    let rejected = op
+        .mutate(
+            &parent(),
+            "none yet",
+            &CallTag {
+                label: Some("g".into()),
+                seed: Some(3),
+            },
+            |xml: &str| {
+                if xml.contains("<worldbody>") {
+                    Ok(())
+                } else {
+                    Err("no <worldbody>".to_string())
+                }
+            },
+        )
+        .unwrap_err();
+    assert_eq!(rejected.turns, 2);
+    assert_eq!(rejected.reasons.len(), 2, "{:?}", rejected.reasons);
+    assert!(rejected.llm_error.is_none(), "{rejected}");
+
+    // Every attempt is in the log, and the totals add up.
+    let records = CallLog::read_records(log.path()).unwrap();
+    let roles: Vec<&str> = records.iter().map(|r| r.role.as_str()).collect();
+    assert_eq!(
+        roles,
+        [
+            "probe", "probe", "length", "length", "grammar", "mutate", "mutate"
+        ]
+    );
+    assert!(
+        records
+            .iter()
+            .all(|r| r.http_status == Some(200) && r.completion_tokens.is_some())
+    );
+    let totals = log.totals();
+    assert_eq!(totals.attempts, 7);
+    assert_eq!(
+        totals.completion_tokens,
+        records
+            .iter()
+            .filter_map(|r| r.completion_tokens)
+            .sum::<u64>()
+    );
+    let text = std::fs::read_to_string(log.path()).unwrap();
+    assert!(!text.contains(SECRET));
+    drop(server);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn smollm2_answers_a_mutation_prompt() {
+    let Some(python) = python() else { return };
+    let Some(model) = find_smollm2(&python) else {
+        assert!(
+            !in_ci(),
+            "SmolLM2 GGUF not found under CI: tests/llm/setup.sh puts it in $MORPHOGEN_VENV/models"
+        );
+        eprintln!(
+            "SKIPPED: SmolLM2 GGUF not found (run tests/llm/setup.sh or set MORPHOGEN_SMOLLM2_GGUF)"
+        );
+        return;
+    };
+    let server = LocalServer::start(&LocalServerConfig {
+        python,
+        model,
+        alias: "smollm2".into(),
+        ..LocalServerConfig::default()
+    })
+    .unwrap();
+    let dir = temp_dir("real-smollm2");
+    let log = Arc::new(CallLog::open(dir.join("llm_calls.jsonl")).unwrap());
+    let config = LlmConfig {
+        max_tokens: 48,
+        temperature: 0.0,
+        timeout_s: 180.0,
+        ..config(server.base_url())
+    };
+    let client = Arc::new(
+        LlmClient::with_key(config, None)
+            .unwrap()
+            .with_call_log(log.clone()),
+    );
+    let op = LlmOperator::new(
+        client.clone(),
+        Arc::new(PromptSet::builtin().unwrap()),
+        "hopper",
+    );
+    let req = ChatRequest::new(op.mutation_messages(&parent(), "none yet").unwrap());
+    let reply = client.chat(&req, &CallContext::new("smollm2")).unwrap();
+    assert!(!reply.answer.is_empty());
+    assert!(
+        matches!(reply.finish_reason.as_deref(), Some("stop" | "length")),
+        "{:?}",
+        reply.finish_reason
+    );
+    assert!(
+        reply.usage.prompt_tokens.is_some_and(|n| n > 200),
+        "{:?}",
+        reply.usage
+    );
+    assert!(
+        reply
+            .usage
+            .completion_tokens
+            .is_some_and(|n| (1..=48).contains(&n))
+    );
+    assert_eq!(reply.model.as_deref(), Some("smollm2"));
+    let records = CallLog::read_records(log.path()).unwrap();
+    assert_eq!(records.len(), 1);
+    assert_eq!(records[0].response.as_deref(), Some(reply.content.as_str()));
+    drop(server);
+    let _ = std::fs::remove_dir_all(&dir);
+}
