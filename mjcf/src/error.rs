@@ -23,14 +23,19 @@ pub struct Diagnostic {
 
 impl fmt::Display for Diagnostic {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "{}", self.file)?;
-        if self.line > 0 {
-            write!(f, ":{}:{}", self.line, self.column)?;
+        let mut parts = Vec::new();
+        if !self.file.is_empty() {
+            if self.line > 0 {
+                parts.push(format!("{}:{}:{}", self.file, self.line, self.column));
+            } else {
+                parts.push(self.file.clone());
+            }
         }
         if !self.path.is_empty() {
-            write!(f, ": {}", self.path)?;
+            parts.push(self.path.clone());
         }
-        write!(f, ": {}", self.message)
+        parts.push(self.message.clone());
+        write!(f, "{}", parts.join(": "))
     }
 }
 

@@ -2,91 +2,36 @@
 //! `docs/mjcf.md` as needing unsupported features, which are rejected with the expected,
 //! located error.
 
-use std::path::{Path, PathBuf};
+mod common;
 
-fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..")
-}
-
-/// All `*.xml` files under `dir`, sorted.
-pub fn xml_files(dir: &Path) -> Vec<PathBuf> {
-    let mut out = Vec::new();
-    let mut stack = vec![dir.to_path_buf()];
-    while let Some(d) = stack.pop() {
-        let Ok(entries) = std::fs::read_dir(&d) else {
-            continue;
-        };
-        for e in entries.flatten() {
-            let p = e.path();
-            if p.is_dir() {
-                stack.push(p);
-            } else if p.extension().is_some_and(|x| x == "xml") {
-                out.push(p);
-            }
-        }
-    }
-    out.sort();
-    out
-}
-
-/// Files that must be rejected (path relative to tests/data/mjcf, expected message part).
-const REJECTED: &[(&str, &str)] = &[
-    ("t2a/ant.xml", "coordinate=\"global\" is not supported"),
-    ("t2a/gap.xml", "coordinate=\"global\" is not supported"),
-    ("t2a/hopper.xml", "coordinate=\"global\" is not supported"),
-    ("t2a/swimmer.xml", "coordinate=\"global\" is not supported"),
-    (
-        "t2a/materials.xml",
-        "texture file './common/grass.png' not found",
-    ),
-    (
-        "t2a/skybox.xml",
-        "texture file './common/sky1.png' not found",
-    ),
-    (
-        "t2a/nge/fish3d.xml",
-        "included file './common/visual.xml' not found",
-    ),
-    (
-        "t2a/nge/hopper.xml",
-        "included file './common/skybox.xml' not found",
-    ),
-    (
-        "t2a/nge/walker.xml",
-        "included file './common/visual.xml' not found",
-    ),
-];
+use common::*;
 
 #[test]
 fn corpus_loads_or_is_rejected_as_documented() {
-    let data = root().join("tests/data/mjcf");
-    let mut files = xml_files(&data);
-    files.extend(xml_files(&root().join("assets")));
-    assert!(files.len() >= 20, "corpus not found at {}", data.display());
+    let files = corpus();
+    assert!(
+        files.len() >= 20,
+        "corpus not found at {}",
+        data().display()
+    );
     let mut problems = Vec::new();
     let mut loaded = 0;
     for f in &files {
-        let rel = f
-            .strip_prefix(&data)
-            .unwrap_or(f)
-            .to_string_lossy()
-            .replace('\\', "/");
-        let expected = REJECTED.iter().find(|(p, _)| *p == rel).map(|(_, m)| *m);
-        match (mjcf::parse_file(f), expected) {
+        let name = rel(f);
+        match (mjcf::parse_file(f), expected_rejection(f)) {
             (Ok(_), None) => loaded += 1,
             (Ok(_), Some(msg)) => {
-                problems.push(format!("{rel}: loaded, expected an error with '{msg}'"))
+                problems.push(format!("{name}: loaded, expected an error with '{msg}'"))
             }
-            (Err(e), None) => problems.push(format!("{rel}: {e}")),
+            (Err(e), None) => problems.push(format!("{name}: {e}")),
             (Err(e), Some(msg)) => {
                 let text = e.to_string();
                 if !text.contains(msg) {
-                    problems.push(format!("{rel}: error does not mention '{msg}':\n{text}"));
+                    problems.push(format!("{name}: error does not mention '{msg}':\n{text}"));
                 }
-                // Every rejection is located.
                 for d in e.diagnostics() {
-                    if d.line == 0 {
-                        problems.push(format!("{rel}: diagnostic without a line: {d}"));
+                    if d.line == 0 || d.file.is_empty() {
+                        problems.push(format!("{name}: diagnostic without a location: {d}"));
                     }
                 }
             }
@@ -97,8 +42,20 @@ fn corpus_loads_or_is_rejected_as_documented() {
 }
 
 #[test]
+fn loadable_corpus_passes_validation() {
+    let mut problems = Vec::new();
+    for f in loadable() {
+        let m = mjcf::parse_file(&f).unwrap();
+        if let Err(e) = mjcf::validate(&m, &mjcf::ValidateOptions::default()) {
+            problems.push(format!("{}: {e}", rel(&f)));
+        }
+    }
+    assert!(problems.is_empty(), "{}", problems.join("\n"));
+}
+
+#[test]
 fn gap_height_field_is_loaded_from_png() {
-    let m = mjcf::parse_file(root().join("tests/data/mjcf/t2a/local_mj3/gap.xml")).unwrap();
+    let m = mjcf::parse_file(data().join("t2a/local_mj3/gap.xml")).unwrap();
     assert_eq!(m.hfields.len(), 1);
     let h = &m.hfields[0];
     assert_eq!((h.nrow, h.ncol), (369, 496));

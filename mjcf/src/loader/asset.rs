@@ -38,7 +38,7 @@ impl<'c, 'a> Builder<'c, 'a> {
                 }
                 "texture" => {
                     // MuJoCo refuses a model whose texture file is missing; so do we.
-                    if let Some(f) = child.attr("file") {
+                    if let Some(f) = child.attr("file").filter(|_| !self.reuse.skip_file_checks) {
                         let dir = &self.ctx.sources.files[0].dir;
                         let full = match &self.settings.texturedir {
                             Some(td) => dir.join(td).join(&f.value),
@@ -140,21 +140,27 @@ impl<'c, 'a> Builder<'c, 'a> {
                     );
                     return;
                 }
-                let dir = &self.ctx.sources.files[0].dir;
-                let full = match &self.settings.meshdir {
-                    Some(md) => dir.join(md).join(f),
-                    None => dir.join(f),
-                };
-                match load_png_heights(&full) {
-                    Ok((w, h, d)) => (h, w, d),
-                    Err(e) => {
-                        r_error(
-                            self,
-                            elem,
-                            path,
-                            format!("hfield file '{}': {e}", full.display()),
-                        );
-                        return;
+                if let Some(h) = self.reuse.hfields.iter().find(|h| {
+                    h.name == name && h.file.as_deref() == Some(f.as_str()) && h.size == size
+                }) {
+                    (h.nrow, h.ncol, h.data.clone())
+                } else {
+                    let dir = &self.ctx.sources.files[0].dir;
+                    let full = match &self.settings.meshdir {
+                        Some(md) => dir.join(md).join(f),
+                        None => dir.join(f),
+                    };
+                    match load_png_heights(&full) {
+                        Ok((w, h, d)) => (h, w, d),
+                        Err(e) => {
+                            r_error(
+                                self,
+                                elem,
+                                path,
+                                format!("hfield file '{}': {e}", full.display()),
+                            );
+                            return;
+                        }
                     }
                 }
             }

@@ -1014,7 +1014,24 @@ pub(crate) fn exact_fromto(
         pos[1] - h * z[1],
         pos[2] - h * z[2],
     ];
-    let mut s = *size;
-    let (p, q) = fromto_frame(&ft, kind, &mut s)?;
-    (p == *pos && q == *quat && s == *size).then_some(ft)
+    let exact = |ft: &[f64; 6]| {
+        let mut s = *size;
+        fromto_frame(ft, kind, &mut s).is_some_and(|(p, q)| p == *pos && q == *quat && s == *size)
+    };
+    // Prefer the shortest decimals that still compile back exactly (no 1e-17 noise).
+    for digits in 1..=17 {
+        let rounded = ft.map(|x| round_sig(x, digits));
+        if exact(&rounded) {
+            return Some(rounded);
+        }
+    }
+    exact(&ft).then_some(ft)
+}
+
+/// `x` rounded to `digits` significant decimal digits (parsed back from its text form).
+fn round_sig(x: f64, digits: usize) -> f64 {
+    if x == 0.0 || !x.is_finite() {
+        return x;
+    }
+    format!("{:.*e}", digits - 1, x).parse().unwrap_or(x)
 }

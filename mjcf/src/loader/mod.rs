@@ -49,6 +49,15 @@ impl Default for Settings {
     }
 }
 
+/// What a recompilation reuses instead of reading files.
+#[derive(Debug, Clone, Default)]
+pub(crate) struct Reuse {
+    /// Height fields whose data are taken as they are when name, file and size match.
+    pub hfields: Vec<HField>,
+    /// Skip checks that texture files exist (the model's directory is not known).
+    pub skip_file_checks: bool,
+}
+
 /// State of one compilation.
 pub(crate) struct Builder<'c, 'a> {
     pub ctx: &'c Ctx<'a>,
@@ -73,10 +82,16 @@ pub(crate) struct Builder<'c, 'a> {
     pub flag_passthrough: Vec<(String, String)>,
     /// Keyframes etc., appended to the top-level passthrough at the end.
     pub late_top_level: Vec<RawElement>,
+    /// Data reused by a recompilation.
+    pub reuse: Reuse,
 }
 
 /// Compiles a loaded element tree.
-pub(crate) fn compile(root: &Element, sources: &SourceMap) -> Result<Model, MjcfError> {
+pub(crate) fn compile(
+    root: &Element,
+    sources: &SourceMap,
+    reuse: Reuse,
+) -> Result<Model, MjcfError> {
     let ctx = Ctx::new(sources);
     let mut b = Builder {
         ctx: &ctx,
@@ -92,6 +107,7 @@ pub(crate) fn compile(root: &Element, sources: &SourceMap) -> Result<Model, Mjcf
         option_passthrough: Vec::new(),
         flag_passthrough: Vec::new(),
         late_top_level: Vec::new(),
+        reuse,
     };
     b.run(root);
     let model = b.model;

@@ -1,0 +1,96 @@
+//! Shared helpers of the integration tests: the corpus (every `*.xml` of `tests/data/mjcf/`
+//! and `assets/`, so new files are checked automatically) and the documented rejections.
+
+#![allow(dead_code)]
+
+use std::path::{Path, PathBuf};
+
+/// The workspace root.
+pub fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..")
+}
+
+/// `tests/data/mjcf`.
+pub fn data() -> PathBuf {
+    root().join("tests/data/mjcf")
+}
+
+/// All `*.xml` files under `dir`, sorted.
+pub fn xml_files(dir: &Path) -> Vec<PathBuf> {
+    let mut out = Vec::new();
+    let mut stack = vec![dir.to_path_buf()];
+    while let Some(d) = stack.pop() {
+        let Ok(entries) = std::fs::read_dir(&d) else {
+            continue;
+        };
+        for e in entries.flatten() {
+            let p = e.path();
+            if p.is_dir() {
+                stack.push(p);
+            } else if p.extension().is_some_and(|x| x == "xml") {
+                out.push(p);
+            }
+        }
+    }
+    out.sort();
+    out
+}
+
+/// Every corpus file: `tests/data/mjcf/**/*.xml` then `assets/**/*.xml`.
+pub fn corpus() -> Vec<PathBuf> {
+    let mut files = xml_files(&data());
+    files.extend(xml_files(&root().join("assets")));
+    files
+}
+
+/// A short name for messages: relative to `tests/data/mjcf` or to the root.
+pub fn rel(path: &Path) -> String {
+    let p = path
+        .strip_prefix(data())
+        .or_else(|_| path.strip_prefix(root()))
+        .unwrap_or(path);
+    p.to_string_lossy().replace('\\', "/")
+}
+
+/// Files that must be rejected (relative name, part of the expected message); see
+/// `docs/mjcf.md`.
+pub const REJECTED: &[(&str, &str)] = &[
+    ("t2a/ant.xml", "coordinate=\"global\" is not supported"),
+    ("t2a/gap.xml", "coordinate=\"global\" is not supported"),
+    ("t2a/hopper.xml", "coordinate=\"global\" is not supported"),
+    ("t2a/swimmer.xml", "coordinate=\"global\" is not supported"),
+    (
+        "t2a/materials.xml",
+        "texture file './common/grass.png' not found",
+    ),
+    (
+        "t2a/skybox.xml",
+        "texture file './common/sky1.png' not found",
+    ),
+    (
+        "t2a/nge/fish3d.xml",
+        "included file './common/visual.xml' not found",
+    ),
+    (
+        "t2a/nge/hopper.xml",
+        "included file './common/skybox.xml' not found",
+    ),
+    (
+        "t2a/nge/walker.xml",
+        "included file './common/visual.xml' not found",
+    ),
+];
+
+/// The expected rejection message of a file, if it is one of [`REJECTED`].
+pub fn expected_rejection(path: &Path) -> Option<&'static str> {
+    let r = rel(path);
+    REJECTED.iter().find(|(p, _)| *p == r).map(|(_, m)| *m)
+}
+
+/// Corpus files that must load.
+pub fn loadable() -> Vec<PathBuf> {
+    corpus()
+        .into_iter()
+        .filter(|p| expected_rejection(p).is_none())
+        .collect()
+}
