@@ -1,1 +1,25 @@
-//! placeholder
+//! PPO on CPU with burn: an MLP policy for a fixed robot and a morphology-agnostic graph
+//! policy, checkpoints, evaluation and fine-tuning.
+
+#![warn(missing_docs)]
+
+pub mod buffer;
+pub mod checkpoint;
+pub mod config;
+pub mod error;
+pub mod evaluate;
+pub mod init;
+pub mod nets;
+pub mod normalizer;
+pub mod policy;
+pub mod ppo;
+pub mod robot;
+pub mod trainer;
+
+pub use checkpoint::{Checkpoint, CheckpointMeta};
+pub use config::{Activation, PolicyKind, PpoConfig};
+pub use error::{Result, RlError};
+pub use evaluate::{EpisodeResult, EvalStats, evaluate};
+pub use policy::{Inference, Policy, PolicyOutput};
+pub use robot::{RobotSetup, evaluate_robot, fine_tune, train_new};
+pub use trainer::{Flow, IterationStats, TrainReport, Trainer};

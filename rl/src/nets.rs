@@ -1,0 +1,332 @@
+//! The burn networks: a dense layer, the MLP actor-critic and the graph actor-critic.
+//!
+//! Both produce, for a batch of `B` observations, the Gaussian mean `[B, nu]`, the per-action
+//! log-std `[nu]` (state-independent, learned) and the value `[B]`.
+//!
+//! The graph network works on node-major rows: row `n·B + b` holds node `n` of sample `b`, so
+//! one `[N, N] × [N, B·D]` matmul aggregates messages along tree edges for the whole batch
+//! (every sample of a batch shares one tree).
+
+use burn::module::{Module, Param};
+use burn::tensor::{Device, Int, Tensor, TensorData, activation};
+use physics::{GraphSpec, MAX_ACTUATORS_PER_NODE};
+use rand_chacha::ChaCha8Rng;
+
+use crate::config::{Activation, PpoConfig};
+use crate::init::orthogonal;
+
+/// A fully connected layer `y = x·W + b` with `W: [in, out]`.
+#[derive(Module, Debug)]
+pub struct Dense {
+    /// Weight `[in, out]`.
+    pub weight: Param<Tensor<2>>,
+    /// Bias `[out]`.
+    pub bias: Param<Tensor<1>>,
+}
+
+impl Dense {
+    /// Orthogonal weights scaled by `gain`, zero bias.
+    pub fn new(inp: usize, out: usize, gain: f64, rng: &mut ChaCha8Rng, device: &Device) -> Self {
+        let w = orthogonal(inp, out, gain, rng);
+        Dense {
+            weight: Param::from_tensor(Tensor::from_data(TensorData::new(w, [inp, out]), device)),
+            bias: Param::from_tensor(Tensor::zeros([out], device)),
+        }
+    }
+
+    /// Applies the layer to `[rows, in]`.
+    pub fn forward(&self, x: Tensor<2>) -> Tensor<2> {
+        x.matmul(self.weight.val()) + self.bias.val().unsqueeze::<2>()
+    }
+}
+
+/// Applies `act` elementwise.
+fn apply(act: Activation, x: Tensor<2>) -> Tensor<2> {
+    match act {
+        Activation::Tanh => activation::tanh(x),
+        Activation::Relu => activation::relu(x),
+    }
+}
+
+/// A stack of dense layers with `act` between them (none after the last).
+fn run_stack(layers: &[Dense], act: Activation, mut x: Tensor<2>) -> Tensor<2> {
+    let last = layers.len().saturating_sub(1);
+    for (i, layer) in layers.iter().enumerate() {
+        x = layer.forward(x);
+        if i < last {
+            x = apply(act, x);
+        }
+    }
+    x
+}
+
+/// `inp → hidden × layers → out`, hidden gains √2 and output gain `out_gain` (cleanrl).
+fn stack(
+    inp: usize,
+    hidden: usize,
+    layers: usize,
+    out: usize,
+    out_gain: f64,
+    rng: &mut ChaCha8Rng,
+    device: &Device,
+) -> Vec<Dense> {
+    let mut v = Vec::with_capacity(layers + 1);
+    let mut width = inp;
+    for _ in 0..layers {
+        v.push(Dense::new(
+            width,
+            hidden,
+            std::f64::consts::SQRT_2,
+            rng,
+            device,
+        ));
+        width = hidden;
+    }
+    v.push(Dense::new(width, out, out_gain, rng, device));
+    v
+}
+
+/// Gain of the policy-mean output layer (small, so initial actions are near zero).
+const POLICY_OUT_GAIN: f64 = 0.01;
+
+/// MLP actor-critic on the flat observation.
+#[derive(Module, Debug)]
+pub struct MlpNet {
+    /// Actor layers (`flat_dim → … → nu`).
+    pub actor: Vec<Dense>,
+    /// Critic layers (`flat_dim → … → 1`).
+    pub critic: Vec<Dense>,
+    /// Log-std per action `[nu]`.
+    pub log_std: Param<Tensor<1>>,
+    /// Hidden non-linearity.
+    #[module(skip)]
+    pub act: Activation,
+}
+
+impl MlpNet {
+    /// A fresh network for `flat_dim` inputs and `action_dim` actions.
+    pub fn new(
+        flat_dim: usize,
+        action_dim: usize,
+        cfg: &PpoConfig,
+        rng: &mut ChaCha8Rng,
+        device: &Device,
+    ) -> Self {
+        let h = cfg.hidden_size;
+        let actor = stack(
+            flat_dim,
+            h,
+            cfg.mlp_layers,
+            action_dim,
+            POLICY_OUT_GAIN,
+            rng,
+            device,
+        );
+        let critic = stack(flat_dim, h, cfg.mlp_layers, 1, 1.0, rng, device);
+        let log_std = Tensor::full([action_dim], cfg.init_log_std, device);
+        MlpNet {
+            actor,
+            critic,
+            log_std: Param::from_tensor(log_std),
+            act: cfg.activation,
+        }
+    }
+
+    /// `x: [B, flat_dim]` → (mean `[B, nu]`, log-std `[nu]`, value `[B]`).
+    pub fn forward(&self, x: Tensor<2>) -> (Tensor<2>, Tensor<1>, Tensor<1>) {
+        let mean = run_stack(&self.actor, self.act, x.clone());
+        let value = run_stack(&self.critic, self.act, x).squeeze_dim::<1>(1);
+        (mean, self.log_std.val(), value)
+    }
+
+    /// Inputs the network was built for.
+    pub fn input_dim(&self) -> usize {
+        self.actor[0].weight.lazy_shape()[0]
+    }
+
+    /// Actions the network was built for.
+    pub fn action_dim(&self) -> usize {
+        self.log_std.lazy_shape()[0]
+    }
+}
+
+/// Per-node encoder plus `rounds` message-passing layers with shared weights.
+#[derive(Module, Debug)]
+pub struct GnnTrunk {
+    /// `node_dim → D`.
+    pub encoder: Dense,
+    /// One layer per round: `[h, mean of children, parent] (3D) → D`.
+    pub rounds: Vec<Dense>,
+}
+
+impl GnnTrunk {
+    fn new(node_dim: usize, cfg: &PpoConfig, rng: &mut ChaCha8Rng, device: &Device) -> Self {
+        let d = cfg.hidden_size;
+        let g = std::f64::consts::SQRT_2;
+        GnnTrunk {
+            encoder: Dense::new(node_dim, d, g, rng, device),
+            rounds: (0..cfg.gnn_rounds)
+                .map(|_| Dense::new(3 * d, d, g, rng, device))
+                .collect(),
+        }
+    }
+
+    /// `x: [N·B, node_dim]` (node-major) → node embeddings `[N·B, D]`.
+    fn forward(
+        &self,
+        x: Tensor<2>,
+        tree: &TreeTensors,
+        batch: usize,
+        act: Activation,
+    ) -> Tensor<2> {
+        let mut h = apply(act, self.encoder.forward(x));
+        for layer in &self.rounds {
+            let from_children = propagate(&tree.child_mean, h.clone(), tree.n_nodes, batch);
+            let from_parent = propagate(&tree.parent, h.clone(), tree.n_nodes, batch);
+            let z = Tensor::cat(vec![h, from_children, from_parent], 1);
+            h = apply(act, layer.forward(z));
+        }
+        h
+    }
+}
+
+/// `m: [N, N]` applied along the node axis of node-major rows `h: [N·B, D]`.
+fn propagate(m: &Tensor<2>, h: Tensor<2>, n: usize, batch: usize) -> Tensor<2> {
+    let d = h.dims()[1];
+    m.clone()
+        .matmul(h.reshape([n, batch * d]))
+        .reshape([n * batch, d])
+}
+
+/// The tree of one robot as tensors on a device.
+#[derive(Debug, Clone)]
+pub struct TreeTensors {
+    /// Number of nodes.
+    pub n_nodes: usize,
+    /// `[N, N]`: row i averages the children of node i (zero row for leaves).
+    pub child_mean: Tensor<2>,
+    /// `[N, N]`: row i selects the parent of node i (zero row for roots).
+    pub parent: Tensor<2>,
+    /// For each actuator: (node, slot) in the per-node action head.
+    pub actuator_slot: Vec<(usize, usize)>,
+    /// `[nu]` slot of each actuator (indexes the per-slot log-std).
+    pub slot_index: Tensor<1, Int>,
+}
+
+impl TreeTensors {
+    /// Builds the tensors of `graph` on `device`.
+    pub fn new(graph: &GraphSpec, device: &Device) -> Self {
+        let n = graph.n_nodes;
+        let mut child = vec![0.0f32; n * n];
+        let mut parent = vec![0.0f32; n * n];
+        let mut nchild = vec![0usize; n];
+        for (i, p) in graph.parent.iter().enumerate() {
+            if let Some(p) = *p {
+                nchild[p] += 1;
+                parent[i * n + p] = 1.0;
+            }
+        }
+        for (i, p) in graph.parent.iter().enumerate() {
+            if let Some(p) = *p {
+                child[p * n + i] = 1.0 / nchild[p] as f32;
+            }
+        }
+        let slots: Vec<i64> = graph.actuator_slot.iter().map(|&(_, s)| s as i64).collect();
+        let nu = slots.len();
+        TreeTensors {
+            n_nodes: n,
+            child_mean: Tensor::from_data(TensorData::new(child, [n, n]), device),
+            parent: Tensor::from_data(TensorData::new(parent, [n, n]), device),
+            actuator_slot: graph.actuator_slot.clone(),
+            slot_index: Tensor::from_data(TensorData::new(slots, [nu]), device),
+        }
+    }
+
+    /// Flat indices into the `[N·B·S]` head output that gather each sample's actions, `[B·nu]`.
+    fn gather_index(&self, batch: usize, device: &Device) -> Tensor<1, Int> {
+        let nu = self.actuator_slot.len();
+        let s = MAX_ACTUATORS_PER_NODE;
+        let mut idx = Vec::with_capacity(batch * nu);
+        for b in 0..batch {
+            for &(node, slot) in &self.actuator_slot {
+                idx.push(((node * batch + b) * s + slot) as i64);
+            }
+        }
+        Tensor::from_data(TensorData::new(idx, [batch * nu]), device)
+    }
+}
+
+/// Graph actor-critic: per-node encoder, shared message passing, per-node action head of
+/// width [`MAX_ACTUATORS_PER_NODE`], value from the root and the mean of all nodes.
+#[derive(Module, Debug)]
+pub struct GraphNet {
+    /// Actor trunk.
+    pub actor: GnnTrunk,
+    /// Per-node action head `D → D → MAX_ACTUATORS_PER_NODE`.
+    pub actor_head: Vec<Dense>,
+    /// Critic trunk.
+    pub critic: GnnTrunk,
+    /// Value head on `[root, mean over nodes]` (`2D → D → 1`).
+    pub value_head: Vec<Dense>,
+    /// Log-std per head slot `[MAX_ACTUATORS_PER_NODE]`.
+    pub log_std: Param<Tensor<1>>,
+    /// Hidden non-linearity.
+    #[module(skip)]
+    pub act: Activation,
+}
+
+impl GraphNet {
+    /// A fresh network for `node_dim` features per node.
+    pub fn new(node_dim: usize, cfg: &PpoConfig, rng: &mut ChaCha8Rng, device: &Device) -> Self {
+        let d = cfg.hidden_size;
+        let s = MAX_ACTUATORS_PER_NODE;
+        let actor = GnnTrunk::new(node_dim, cfg, rng, device);
+        let actor_head = stack(d, d, 1, s, POLICY_OUT_GAIN, rng, device);
+        let critic = GnnTrunk::new(node_dim, cfg, rng, device);
+        let value_head = stack(2 * d, d, 1, 1, 1.0, rng, device);
+        GraphNet {
+            actor,
+            actor_head,
+            critic,
+            value_head,
+            log_std: Param::from_tensor(Tensor::full([s], cfg.init_log_std, device)),
+            act: cfg.activation,
+        }
+    }
+
+    /// Features per node the network was built for.
+    pub fn node_dim(&self) -> usize {
+        self.actor.encoder.weight.lazy_shape()[0]
+    }
+
+    /// `x: [N·B, node_dim]` node-major → (mean `[B, nu]`, log-std `[nu]`, value `[B]`).
+    pub fn forward(
+        &self,
+        x: Tensor<2>,
+        tree: &TreeTensors,
+        batch: usize,
+    ) -> (Tensor<2>, Tensor<1>, Tensor<1>) {
+        let device = x.device();
+        let n = tree.n_nodes;
+        let nu = tree.actuator_slot.len();
+        let ha = self.actor.forward(x.clone(), tree, batch, self.act);
+        let head = run_stack(&self.actor_head, self.act, ha); // [N·B, S]
+        let flat = head.reshape([n * batch * MAX_ACTUATORS_PER_NODE]);
+        let mean = flat
+            .select(0, tree.gather_index(batch, &device))
+            .reshape([batch, nu]);
+        let log_std = self.log_std.val().select(0, tree.slot_index.clone());
+
+        let hc = self.critic.forward(x, tree, batch, self.act);
+        let d = hc.dims()[1];
+        let root = hc.clone().slice([0..batch, 0..d]);
+        let pooled = hc.reshape([n, batch * d]).mean_dim(0).reshape([batch, d]);
+        let value = run_stack(
+            &self.value_head,
+            self.act,
+            Tensor::cat(vec![root, pooled], 1),
+        )
+        .squeeze_dim::<1>(1);
+        (mean, log_std, value)
+    }
+}
