@@ -6,7 +6,7 @@ use std::path::PathBuf;
 use std::sync::Arc;
 
 use physics::tasks::{self, TaskOptions};
-use physics::{Backend, Task, TaskKind};
+use physics::{Backend, TaskKind};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 

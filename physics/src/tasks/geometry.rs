@@ -127,35 +127,24 @@ mod tests {
     #[test]
     fn capsule_aabb_lying_along_x() {
         let geom = Geom {
-            name: String::new(),
-            kind: GeomKind::Capsule,
             body: 1,
-            size: [0.1, 0.5, 0.0],
-            pos: [0.0, 0.0, 0.0],
-            // z axis turned onto x.
+            mass: 1.0,
+            ..crate::tasks::terrain::default_ground(
+                GeomKind::Capsule,
+                "",
+                [0.0; 3],
+                [0.1, 0.5, 0.0],
+            )
+        };
+        // z axis turned onto x.
+        let geom = Geom {
             quat: [
                 std::f64::consts::FRAC_1_SQRT_2,
                 0.0,
                 std::f64::consts::FRAC_1_SQRT_2,
                 0.0,
             ],
-            fromto: None,
-            mass: 1.0,
-            density: 1000.0,
-            friction: [1.0, 0.005, 0.0001],
-            contype: 1,
-            conaffinity: 1,
-            condim: 3,
-            priority: 0,
-            margin: 0.0,
-            gap: 0.0,
-            solref: mjcf::DEFAULT_SOLREF,
-            solimp: mjcf::DEFAULT_SOLIMP,
-            solmix: 1.0,
-            hfield: None,
-            rgba: [0.5, 0.5, 0.5, 1.0],
-            material: None,
-            group: 0,
+            ..geom
         };
         let (lo, hi) = geom_aabb(&geom, [1.0, 0.0, 2.0], mjcf::QUAT_IDENTITY);
         assert!(close(lo, [0.4, -0.1, 1.9]), "{lo:?}");

@@ -200,9 +200,6 @@ pub fn analyze(model: &Model, root: RootKind) -> Result<RobotLayout, String> {
         }
         gear_of[a.joint] = Some(a.gear[0]);
     }
-    if model.actuators.is_empty() {
-        return Err("the robot has no actuators: there is nothing to control".into());
-    }
 
     let mut slots: Vec<Vec<SlotJoint>> = vec![Vec::new(); n_nodes];
     let mut flat_joints = Vec::new();
@@ -247,6 +244,9 @@ pub fn analyze(model: &Model, root: RootKind) -> Result<RobotLayout, String> {
         slot_of_joint[ji] = Some((node, slots[node].len()));
         slots[node].push(sj);
         flat_joints.push(sj);
+    }
+    if model.actuators.is_empty() {
+        return Err("the robot has no actuators: there is nothing to control".into());
     }
     let actuator_slot = model
         .actuators
