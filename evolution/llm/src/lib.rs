@@ -20,6 +20,26 @@
 //!   engine's operator and critic adapters call;
 //! - [`local_server`]: start a real llama.cpp server (the `xllamacpp` wheel) for tests and
 //!   offline use.
+//!
+//! ```no_run
+//! use std::sync::Arc;
+//! use llm::{CallLog, CallTag, LlmClient, LlmConfig, LlmOperator, MorphologyInfo, PromptSet};
+//!
+//! # fn main() -> Result<(), Box<dyn std::error::Error>> {
+//! let config = LlmConfig::new("http://127.0.0.1:8080/v1", "qwen3-32b");
+//! let log = Arc::new(CallLog::open("runs/demo/llm_calls.jsonl")?);
+//! let client = Arc::new(LlmClient::new(config)?.with_call_log(log.clone()));
+//! let op = LlmOperator::new(client, Arc::new(PromptSet::builtin()?), "hopper: hop forward");
+//! let parent = MorphologyInfo { xml: "<mujoco model=\"h\">…</mujoco>".into(), fitness: Some(812.3), ..Default::default() };
+//! let tag = CallTag { label: Some("child-17".into()), seed: Some(17) };
+//! match op.mutate(&parent, "none yet", &tag, |xml| if xml.contains("<actuator") { Ok(()) } else { Err("no <actuator>".to_string()) }) {
+//!     Ok(child) => println!("accepted after {} turn(s): {} bytes", child.turns, child.xml.len()),
+//!     Err(rejected) => println!("rejected: {}", rejected.reasons.join("; ")),
+//! }
+//! println!("tokens so far: {:?}", log.totals());
+//! # Ok(())
+//! # }
+//! ```
 #![warn(missing_docs)]
 
 mod client;
@@ -51,3 +71,16 @@ pub use prompts::{Fields, PromptError, PromptKind, PromptSet, Template};
 pub use repair::{Rejected, Repaired, converse};
 pub use thinking::{SplitAnswer, split_thinking};
 pub use wire::{Message, Role, Usage};
+
+#[cfg(test)]
+mod tests {
+    fn assert_send_sync<T: Send + Sync>() {}
+
+    #[test]
+    fn shared_types_are_send_and_sync() {
+        assert_send_sync::<crate::LlmClient>();
+        assert_send_sync::<crate::CallLog>();
+        assert_send_sync::<crate::LlmOperator>();
+        assert_send_sync::<crate::PromptSet>();
+    }
+}
