@@ -280,3 +280,32 @@ fn smollm2_answers_a_mutation_prompt() {
     drop(server);
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn server_start_failures_are_reported_with_the_cause() {
+    let err = LocalServer::start(&LocalServerConfig {
+        python: PathBuf::from("/nonexistent/morphogen/python"),
+        model: PathBuf::from("m.gguf"),
+        ..LocalServerConfig::default()
+    })
+    .unwrap_err();
+    assert!(
+        err.to_string()
+            .contains("cannot run /nonexistent/morphogen/python"),
+        "{err}"
+    );
+
+    let Some(python) = python() else { return };
+    let err = LocalServer::start(&LocalServerConfig {
+        python,
+        model: PathBuf::from("/nonexistent/model.gguf"),
+        startup_timeout_s: 60.0,
+        ..LocalServerConfig::default()
+    })
+    .unwrap_err();
+    let text = err.to_string();
+    assert!(
+        text.contains("exited before it was ready") && text.contains("model file not found"),
+        "{text}"
+    );
+}
