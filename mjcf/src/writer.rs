@@ -146,9 +146,10 @@ pub fn write(m: &Model) -> String {
                 None => {
                     e.a("nrow", h.nrow.to_string());
                     e.a("ncol", h.ncol.to_string());
-                    let text = h
-                        .data
-                        .iter()
+                    // Top row first, as the attribute is read (see the loader).
+                    let text = (0..h.nrow)
+                        .rev()
+                        .flat_map(|r| h.data.get(r * h.ncol..(r + 1) * h.ncol).unwrap_or(&[]))
                         .map(|x| {
                             if *x == 0.0 {
                                 "0".to_string()
@@ -170,7 +171,7 @@ pub fn write(m: &Model) -> String {
     }
 
     El::new("worldbody").open(&mut out, 1, false);
-    body_contents(&mut out, m, 0, 2);
+    body_contents(&mut out, m, 0, 2, mass_scale(m));
     close(&mut out, 1, "worldbody");
 
     if !m.contact_excludes.is_empty() {
@@ -282,7 +283,39 @@ fn option(out: &mut String, m: &Model, kept: Option<&RawElement>) {
     }
 }
 
-fn body_contents(out: &mut String, m: &Model, b: usize, depth: usize) {
+/// With `settotalmass`, the factor the loader scaled all masses by, measured on the bodies
+/// whose mass comes from their geoms (1 when there are none). Explicit inertials are written
+/// divided by it, so that the reloaded model is scaled to the same masses (to rounding: this
+/// is the one case where the round trip is not bit-exact, see `docs/mjcf.md`).
+fn mass_scale(m: &Model) -> f64 {
+    if m.compiler.settotalmass.is_none() {
+        return 1.0;
+    }
+    let (mut scaled, mut unscaled) = (0.0, 0.0);
+    for (i, b) in m.bodies.iter().enumerate().skip(1) {
+        if b.explicit_inertial && m.compiler.inertia_from_geom != InertiaFromGeom::True {
+            continue;
+        }
+        let from_geoms: f64 = b
+            .geoms
+            .iter()
+            .filter_map(|&g| m.geoms.get(g))
+            .filter(|g| g.body == i && g.mass > crate::math::EPS && (0..=5).contains(&g.group))
+            .map(|g| g.mass)
+            .sum();
+        if from_geoms > 0.0 {
+            scaled += b.mass;
+            unscaled += from_geoms;
+        }
+    }
+    if unscaled > 0.0 {
+        scaled / unscaled
+    } else {
+        1.0
+    }
+}
+
+fn body_contents(out: &mut String, m: &Model, b: usize, depth: usize, scale: f64) {
     let Some(body) = m.bodies.get(b) else { return };
     if b != 0 && body.explicit_inertial {
         let mut e = El::new("inertial");
@@ -290,8 +323,13 @@ fn body_contents(out: &mut String, m: &Model, b: usize, depth: usize) {
         if body.iquat != QUAT_IDENTITY {
             e.a("quat", nums(&body.iquat));
         }
-        e.a("mass", num(body.mass));
-        e.a("diaginertia", nums(&body.inertia));
+        if scale == 1.0 {
+            e.a("mass", num(body.mass));
+            e.a("diaginertia", nums(&body.inertia));
+        } else {
+            e.a("mass", num(body.mass / scale));
+            e.a("diaginertia", nums(&body.inertia.map(|x| x / scale)));
+        }
         e.open(out, depth, true);
     }
     for &j in &body.joints {
@@ -342,7 +380,7 @@ fn body_contents(out: &mut String, m: &Model, b: usize, depth: usize) {
             e.a("gravcomp", num(child.gravcomp));
         }
         e.open(out, depth, false);
-        body_contents(out, m, c, depth + 1);
+        body_contents(out, m, c, depth + 1, scale);
         close(out, depth, "body");
     }
 }

@@ -208,6 +208,11 @@ impl<'c, 'a> Builder<'c, 'a> {
                     }
                     None => data = vec![0.0; rows * cols],
                 }
+                // The attribute lists the top row first (MuJoCo); row 0 of the data is at -y.
+                let data = (0..rows)
+                    .rev()
+                    .flat_map(|r| data[r * cols..(r + 1) * cols].to_vec())
+                    .collect();
                 (rows, cols, data)
             }
         };

@@ -1,0 +1,87 @@
+//! Real MuJoCo (pip `mujoco==4.0.1`) loads every loadable corpus file and our canonical XML of
+//! it, with the same nq, nv, nu, body masses, inertias and the rest (see
+//! `tests/mujoco/check_models.py`). The interpreter comes from `MORPHOGEN_PYTHON`; without it
+//! the test fails when `CI=1` and otherwise uses `/work/venv/bin/python` if present.
+
+mod common;
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use common::*;
+
+fn python() -> PathBuf {
+    if let Some(p) = std::env::var_os("MORPHOGEN_PYTHON") {
+        return PathBuf::from(p);
+    }
+    if std::env::var("CI").is_ok_and(|v| v == "1") {
+        panic!("MORPHOGEN_PYTHON is not set (CI=1): point it at a Python with mujoco==4.0.1");
+    }
+    let local = PathBuf::from("/work/venv/bin/python");
+    assert!(
+        local.exists(),
+        "set MORPHOGEN_PYTHON to a Python interpreter with mujoco==4.0.1 installed"
+    );
+    local
+}
+
+/// Copies the height-field files a model names next to its canonical XML.
+fn copy_hfield_files(m: &mjcf::Model, original: &Path, out_dir: &Path) {
+    for h in &m.hfields {
+        if let Some(f) = &h.file {
+            let src = original.parent().unwrap().join(f);
+            let dst = out_dir.join(f);
+            std::fs::create_dir_all(dst.parent().unwrap()).unwrap();
+            std::fs::copy(&src, &dst).unwrap_or_else(|e| panic!("{}: {e}", src.display()));
+        }
+    }
+}
+
+#[test]
+fn mujoco_loads_originals_and_canonical_output_with_equal_quantities() {
+    let files = loadable();
+    assert!(files.len() >= 10);
+    let tmp = std::env::temp_dir().join(format!("morphogen_mujoco_check_{}", std::process::id()));
+    std::fs::create_dir_all(&tmp).unwrap();
+    let mut manifest = Vec::new();
+    for (i, f) in files.iter().enumerate() {
+        let m = mjcf::parse_file(f).unwrap();
+        let dir = tmp.join(format!("{i:03}"));
+        std::fs::create_dir_all(&dir).unwrap();
+        let canonical = dir.join("canonical.xml");
+        std::fs::write(&canonical, mjcf::write(&m)).unwrap();
+        copy_hfield_files(&m, f, &dir);
+        let ours = dir.join("ours.json");
+        std::fs::write(&ours, serde_json::to_string(&m).unwrap()).unwrap();
+        manifest.push(serde_json::json!({
+            "name": rel(f),
+            "original": f.canonicalize().unwrap(),
+            "canonical": canonical,
+            "ours": ours,
+        }));
+    }
+    let manifest_path = tmp.join("manifest.json");
+    std::fs::write(
+        &manifest_path,
+        serde_json::to_string_pretty(&manifest).unwrap(),
+    )
+    .unwrap();
+    let script = root().join("tests/mujoco/check_models.py");
+    let out = Command::new(python())
+        .arg(&script)
+        .arg(&manifest_path)
+        .output()
+        .expect("run the Python interpreter");
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    println!("{stdout}");
+    assert!(
+        out.status.success(),
+        "check_models.py failed:\n{stdout}\n{stderr}"
+    );
+    assert!(
+        stdout.contains(&format!("{0} of {0} files match", files.len())),
+        "{stdout}"
+    );
+    std::fs::remove_dir_all(&tmp).ok();
+}
