@@ -359,11 +359,11 @@ fn client_error_400_fails_fast_with_the_server_message() {
 #[test]
 fn slow_response_times_out_and_is_retried() {
     let server = ScriptedServer::start(vec![
-        Step::completion(CHILD_XML, "stop").delayed(Duration::from_millis(1500)),
+        Step::completion(CHILD_XML, "stop").delayed(Duration::from_millis(3000)),
         Step::completion(CHILD_XML, "stop"),
     ]);
     let config = LlmConfig {
-        timeout_s: 0.3,
+        timeout_s: 0.6,
         ..fast_config(&server.base_url)
     };
     let (client, log) = logged_client_with(config, "timeout");
@@ -376,10 +376,10 @@ fn slow_response_times_out_and_is_retried() {
         .collect();
     assert_eq!(outcomes, ["timeout", "ok"]);
 
-    let slow = Step::completion(CHILD_XML, "stop").delayed(Duration::from_millis(1500));
+    let slow = Step::completion(CHILD_XML, "stop").delayed(Duration::from_millis(3000));
     let server = ScriptedServer::start(vec![slow; 2]);
     let config = LlmConfig {
-        timeout_s: 0.3,
+        timeout_s: 0.6,
         max_retries: 1,
         ..fast_config(&server.base_url)
     };

@@ -223,10 +223,10 @@ pub const PARENT_XML: &str = r#"<mujoco model="hopper"><worldbody><body name="to
 /// The child the scripted model proposes.
 pub const CHILD_XML: &str = r#"<mujoco model="hopper2"><worldbody><body name="torso"><joint name="hip" type="hinge" range="-60 60"/><geom type="capsule" fromto="0 0 0 0 0 1.2" size="0.05"/></body></worldbody><actuator><motor joint="hip"/></actuator></mujoco>"#;
 
-/// A fresh temporary directory under the target dir's tmp (removed by the caller if wanted).
+/// A fresh, empty directory for test `name` under cargo's per-target temp dir (reused, not
+/// accumulated, across runs).
 pub fn temp_dir(name: &str) -> std::path::PathBuf {
-    let dir =
-        std::env::temp_dir().join(format!("morphogen-llm-test-{}-{name}", std::process::id()));
+    let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("llm-{name}"));
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).expect("create temp dir");
     dir
