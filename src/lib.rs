@@ -6,5 +6,6 @@ pub use evolution;
 pub use llm;
 pub use mjcf;
 pub use physics;
+pub use report;
 pub use rl;
 pub use ted;

@@ -1,0 +1,1 @@
+//! Results for MorphoGen runs (being implemented).
