@@ -72,7 +72,7 @@ impl RobotSetup {
 
 /// Seed of the environment pool of a training run with `seed` (kept apart from the seed of
 /// the action noise and minibatch order).
-fn pool_seed(seed: u64) -> u64 {
+pub(crate) fn pool_seed(seed: u64) -> u64 {
     seed.wrapping_mul(0x2545_f491_4f6c_dd1d).wrapping_add(1)
 }
 
