@@ -5,8 +5,9 @@
 //! parallel. Each task is a small definition module ([`hopper`], [`ant`], [`swimmer`], [`gap`]:
 //! the task's own numbers, from Transform2Act); the shared machinery is split by concern:
 //! [`robot`] (which robots a task accepts and their graph layout), [`terrain`] (the world and
-//! the gap terrain), [`observation`], [`reward`], [`termination`], [`reset`], and [`env`] (the
-//! one `Task` implementation). `docs/tasks.md` describes every rule and feature.
+//! the gap terrain), [`observation`], [`reward`], [`termination`], [`reset`], [`env`] (the one
+//! `Task` implementation), [`starting`] (the starting robots) and [`trajectory`] (recorded
+//! rollouts). `docs/tasks.md` describes every rule and feature.
 
 use std::sync::Arc;
 
@@ -25,15 +26,19 @@ pub mod options;
 pub mod reset;
 pub mod reward;
 pub mod robot;
+pub mod starting;
 pub mod swimmer;
 pub mod termination;
 pub mod terrain;
+pub mod trajectory;
 pub mod vec_env;
 
 pub use env::{LocomotionTask, Setup};
 pub use options::{HeightBounds, TaskOptions, TaskParams, WorldPhysics};
 pub use robot::RootKind;
+pub use starting::{starting_robot, starting_robot_path, starting_robot_xml};
 pub use terrain::{GapTerrain, WorldKind};
+pub use trajectory::{Controller, Trajectory};
 pub use vec_env::{EpisodeStats, VecEnv, VecEnvOptions};
 
 /// Why a task cannot be built.
