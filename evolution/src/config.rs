@@ -123,6 +123,8 @@ pub struct FitnessConfig {
     pub episodes: usize,
     /// Control steps per evaluation episode (default: 1000, the paper's horizon).
     pub horizon: usize,
+    /// PPO settings of pretraining and fine-tuning (default: `rl::PpoConfig::default()`).
+    pub ppo: rl::PpoConfig,
 }
 
 impl Default for FitnessConfig {
@@ -134,6 +136,7 @@ impl Default for FitnessConfig {
             stage1_threshold: 0.3,
             episodes: 2,
             horizon: 1000,
+            ppo: rl::PpoConfig::default(),
         }
     }
 }
@@ -178,7 +181,8 @@ impl EvaluationConfig {
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct ValidationConfig {
-    /// Physics steps of the stability rollout (zero then random controls) (default: 400).
+    /// Control steps of the stability rollout (half zero, half random controls; 0 skips it)
+    /// (default: 100).
     pub stability_steps: usize,
     /// Bounds on the design (default: the task's bounds, see [`crate::bounds::DesignBounds::for_task`]).
     pub bounds: Option<crate::bounds::DesignBounds>,
@@ -187,7 +191,7 @@ pub struct ValidationConfig {
 impl Default for ValidationConfig {
     fn default() -> Self {
         ValidationConfig {
-            stability_steps: 400,
+            stability_steps: 100,
             bounds: None,
         }
     }

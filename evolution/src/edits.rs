@@ -503,10 +503,8 @@ pub fn add_mirrored_pair(
     let r = axis_angle(axis, angle);
     a.body.quat = quat_mul(r, a.body.quat);
     a.body.pos = rotate(r, a.body.pos);
-    let b = mirror_subtree(&a, plane.mirror_axis);
+    let mut b = mirror_subtree(&a, plane.mirror_axis);
     let mut taken = d.names();
-    let mut a = a;
-    let mut b = b;
     rename_subtree(d, &mut a, &mut taken);
     rename_subtree(d, &mut b, &mut taken);
     let root = d.roots.first_mut()?;
@@ -650,10 +648,11 @@ pub fn check_bounds(model: &Model, bounds: &DesignBounds) -> Result<(), String> 
 /// The lowest point of the robot's geoms in the reference configuration (world z), and the
 /// height of the highest ground plane; used to refuse edits that push a limb into the floor.
 pub fn clearance(model: &Model) -> Option<f64> {
+    let collides = |g: &mjcf::Geom| g.contype != 0 || g.conaffinity != 0;
     let ground = model
         .geoms
         .iter()
-        .filter(|g| g.body == 0 && g.kind == GeomKind::Plane)
+        .filter(|g| g.body == 0 && g.kind == GeomKind::Plane && collides(g))
         .map(|g| g.pos[2])
         .fold(f64::NEG_INFINITY, f64::max);
     if !ground.is_finite() {
@@ -669,6 +668,9 @@ pub fn clearance(model: &Model) -> Option<f64> {
         quat[b] = quat_mul(quat[p], body.quat);
         for &g in &body.geoms {
             let geom = &model.geoms[g];
+            if !collides(geom) {
+                continue;
+            }
             let pts: Vec<Vec3> = match segment(geom) {
                 Some((a, c)) => vec![a, c],
                 None => vec![geom.pos],
@@ -679,5 +681,19 @@ pub fn clearance(model: &Model) -> Option<f64> {
             }
         }
     }
-    Some(lowest - ground)
+    lowest.is_finite().then_some(lowest - ground)
+}
+
+/// Raises the whole robot by `dz` (m): the root body moves up and a vertical root slide's
+/// reference moves with it, so the robot's reference height and the task's height measure
+/// stay consistent.
+pub fn lift(d: &mut Design, dz: f64) {
+    for r in &mut d.roots {
+        r.body.pos[2] += dz;
+        for j in &mut r.joints {
+            if j.kind == JointKind::Slide && (j.axis[2].abs() - 1.0).abs() < 1e-9 {
+                j.reference += dz * j.axis[2].signum();
+            }
+        }
+    }
 }

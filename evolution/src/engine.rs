@@ -255,7 +255,8 @@ impl Engine {
                 xml: v.xml.clone(),
                 xml_hash: v.hash.clone(),
                 tree: v.tree.clone(),
-                guidance: Some(format!("seed design {}", s.name)),
+                change: Some(format!("seed design {}", s.name)),
+                guidance: None,
                 critique: None,
                 stage1: None,
                 stage2: None,
@@ -521,6 +522,7 @@ impl Engine {
                     xml: String::new(),
                     xml_hash: String::new(),
                     tree: String::new(),
+                    change: None,
                     guidance: if plan.parents.len() >= 2 {
                         None
                     } else {
@@ -545,6 +547,7 @@ impl Engine {
                     Err(e) => ind.rejection_reason = Some(format!("operator failed: {e}")),
                     Ok(off) => {
                         ind.operator = format!("{op_name}:{}", off.edit);
+                        ind.change = Some(off.description);
                         let t1 = Instant::now();
                         match self.parts.validator.validate(&off.xml) {
                             Ok(v) => {

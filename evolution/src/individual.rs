@@ -48,6 +48,8 @@ pub struct Individual {
     pub xml_hash: String,
     /// Structure tree text (bodies, joints, limbs), as shown to an LLM.
     pub tree: String,
+    /// What the operator changed, in words.
+    pub change: Option<String>,
     /// The critique that guided the operator that made it (its parent's critique).
     pub guidance: Option<String>,
     /// The critic's assessment of this individual's own rollout (guides its children).

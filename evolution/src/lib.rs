@@ -15,6 +15,7 @@
 #![warn(missing_docs)]
 
 pub mod bounds;
+pub mod codec;
 pub mod config;
 pub mod critic;
 pub mod design;
@@ -25,13 +26,18 @@ pub mod evaluate;
 pub mod geometry;
 pub mod individual;
 pub mod migration;
+pub mod mjcf_validator;
 pub mod operators;
 pub mod population;
 pub mod progress;
+pub mod rl_evaluator;
 pub mod rng;
 pub mod rundir;
 pub mod sampling;
+pub mod setup;
 pub mod stats;
+pub mod tasks;
+pub mod ted_distance;
 pub mod validate;
 
 pub use config::{EvolutionConfig, OperatorKind};

@@ -117,6 +117,7 @@ mod tests {
             xml: String::new(),
             xml_hash: format!("h{id}"),
             tree: String::new(),
+            change: None,
             guidance: None,
             critique: None,
             stage1: Some(fitness),

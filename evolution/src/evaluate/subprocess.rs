@@ -39,7 +39,11 @@ impl SubprocessEvaluator {
             Ok(b) => b,
             Err(e) => return Outcome::Failed(format!("cannot encode the request: {e}")),
         };
-        let mut child = match Command::new(&self.program)
+        let mut cmd = Command::new(&self.program);
+        // its own process group, so a timeout can kill whatever the worker started too
+        #[cfg(unix)]
+        std::os::unix::process::CommandExt::process_group(&mut cmd, 0);
+        let mut child = match cmd
             .args(&self.args)
             .stdin(Stdio::piped())
             .stdout(Stdio::piped())
@@ -62,14 +66,18 @@ impl SubprocessEvaluator {
                 let _ = s.write_all(body.as_bytes());
             }
         });
+        // the drains report through channels so that a grandchild still holding a pipe open
+        // after a kill can never make us wait (we stop listening after a grace period)
         let drain = |pipe: Option<Box<dyn Read + Send>>| {
+            let (tx, rx) = std::sync::mpsc::channel::<String>();
             std::thread::spawn(move || {
                 let mut buf = Vec::new();
                 if let Some(mut p) = pipe {
                     let _ = p.read_to_end(&mut buf);
                 }
-                String::from_utf8_lossy(&buf).into_owned()
-            })
+                let _ = tx.send(String::from_utf8_lossy(&buf).into_owned());
+            });
+            rx
         };
         let out = drain(
             child
@@ -96,15 +104,19 @@ impl SubprocessEvaluator {
                 }
             }
             if timeout.is_some_and(|t| start.elapsed() >= t) {
+                kill_group(child.id());
                 let _ = child.kill();
                 let _ = child.wait();
                 break None;
             }
             std::thread::sleep(Duration::from_millis(20));
         };
-        let _ = writer.join();
-        let stdout = out.join().unwrap_or_default();
-        let stderr = err.join().unwrap_or_default();
+        let grace = Duration::from_secs(2);
+        let stdout = out.recv_timeout(grace).unwrap_or_default();
+        let stderr = err.recv_timeout(grace).unwrap_or_default();
+        if status.is_some() {
+            let _ = writer.join();
+        }
         let tail = |s: &str| {
             let t: Vec<&str> = s.lines().rev().take(5).collect();
             t.into_iter().rev().collect::<Vec<_>>().join(" | ")
@@ -131,6 +143,23 @@ impl SubprocessEvaluator {
             }
         }
     }
+}
+
+/// Sends SIGKILL to the worker's process group (the worker leads its own group). std has no
+/// signal API and this is the only signal we send, so the system `kill` command does it;
+/// where it is missing, the leader is still killed by `Child::kill`.
+fn kill_group(pid: u32) {
+    #[cfg(unix)]
+    {
+        let _ = Command::new("kill")
+            .args(["-KILL", "--", &format!("-{pid}")])
+            .stdin(Stdio::null())
+            .stdout(Stdio::null())
+            .stderr(Stdio::null())
+            .status();
+    }
+    #[cfg(not(unix))]
+    let _ = pid;
 }
 
 impl Evaluator for SubprocessEvaluator {

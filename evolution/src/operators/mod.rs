@@ -3,6 +3,10 @@
 
 use rand_chacha::ChaCha8Rng;
 
+pub mod blind;
+pub mod builtin;
+pub mod rgs;
+
 use crate::bounds::DesignBounds;
 use crate::critic::Critique;
 use crate::individual::Individual;
@@ -30,6 +34,8 @@ pub struct Offspring {
     /// Which edit made it (`scale_length`, `graft`, `llm_mutation`, ...); recorded as
     /// `<operator>:<edit>`.
     pub edit: String,
+    /// What was changed, in words (recorded as the child's `change`).
+    pub description: String,
 }
 
 /// Why an operator could not produce a child (the candidate is recorded as rejected with

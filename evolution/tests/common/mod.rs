@@ -87,6 +87,7 @@ impl Mutate for VecMutate {
         Ok(Offspring {
             xml: write(&v),
             edit: "step".into(),
+            description: format!("coordinate {i} stepped"),
         })
     }
 }
@@ -112,6 +113,7 @@ impl Crossover for VecCrossover {
         Ok(Offspring {
             xml: write(&v),
             edit: "uniform".into(),
+            description: "uniform crossover".into(),
         })
     }
 }
