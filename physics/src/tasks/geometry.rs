@@ -1,9 +1,8 @@
 //! Small frame arithmetic the tasks need: rotating vectors by `[w, x, y, z]` quaternions, the
 //! world pose and axis-aligned extent of a geom, the tilt between two orientations.
 //!
-//! Hand-written rather than through nalgebra because these are a handful of lines on the
-//! `[f64; 3]` / `[f64; 4]` arrays the model and the simulator already use, called in the reset
-//! path only.
+//! Rotations and products are `mjcf::math`'s (MuJoCo's formulas on the `[f64; 3]` / `[f64; 4]`
+//! arrays the model and the simulator use); what is added here is task-specific.
 
 use mjcf::{Geom, GeomKind, Quat, Vec3};
 
@@ -14,28 +13,12 @@ pub fn norm(v: Vec3) -> f64 {
 
 /// `q · v · q⁻¹` for a unit quaternion `q = [w, x, y, z]`.
 pub fn rotate(q: Quat, v: Vec3) -> Vec3 {
-    let [w, x, y, z] = q;
-    // t = 2 (u × v), v' = v + w t + u × t, with u = (x, y, z).
-    let t = [
-        2.0 * (y * v[2] - z * v[1]),
-        2.0 * (z * v[0] - x * v[2]),
-        2.0 * (x * v[1] - y * v[0]),
-    ];
-    [
-        v[0] + w * t[0] + (y * t[2] - z * t[1]),
-        v[1] + w * t[1] + (z * t[0] - x * t[2]),
-        v[2] + w * t[2] + (x * t[1] - y * t[0]),
-    ]
+    mjcf::math::rotate(&q, &v)
 }
 
 /// Hamilton product `a · b`.
 pub fn quat_mul(a: Quat, b: Quat) -> Quat {
-    [
-        a[0] * b[0] - a[1] * b[1] - a[2] * b[2] - a[3] * b[3],
-        a[0] * b[1] + a[1] * b[0] + a[2] * b[3] - a[3] * b[2],
-        a[0] * b[2] - a[1] * b[3] + a[2] * b[0] + a[3] * b[1],
-        a[0] * b[3] + a[1] * b[2] - a[2] * b[1] + a[3] * b[0],
-    ]
+    mjcf::math::mul_quat(&a, &b)
 }
 
 /// The conjugate (inverse of a unit quaternion).
