@@ -43,6 +43,8 @@ pub struct Rows {
     pub id: Vec<usize>,
     pub jadr: Vec<usize>,
     pub jnnz: Vec<usize>,
+    /// First DoF of a row whose DoFs are contiguous (a chain), [`NONE`] otherwise.
+    pub jbase: Vec<usize>,
     pub jind: Vec<usize>,
     pub jval: Vec<f64>,
     pub pos: Vec<f64>,
@@ -70,6 +72,7 @@ impl Rows {
             id: Vec::with_capacity(rows),
             jadr: Vec::with_capacity(rows),
             jnnz: Vec::with_capacity(rows),
+            jbase: Vec::with_capacity(rows),
             jind: Vec::with_capacity(rows * nv.max(1)),
             jval: Vec::with_capacity(rows * nv.max(1)),
             pos: v(),
@@ -94,6 +97,7 @@ impl Rows {
         self.id.clear();
         self.jadr.clear();
         self.jnnz.clear();
+        self.jbase.clear();
         self.jind.clear();
         self.jval.clear();
         self.pos.clear();
@@ -134,11 +138,17 @@ impl Rows {
     pub fn mul_j(&self, v: &[f64], res: &mut [f64]) {
         for i in 0..self.n {
             let a = self.jadr[i];
-            let mut s = 0.0;
-            for k in a..a + self.jnnz[i] {
-                s += self.jval[k] * v[self.jind[k]];
-            }
-            res[i] = s;
+            let nz = self.jnnz[i];
+            let val = &self.jval[a..a + nz];
+            let base = self.jbase[i];
+            res[i] = if base != NONE {
+                dot(val, &v[base..base + nz])
+            } else {
+                val.iter()
+                    .zip(&self.jind[a..a + nz])
+                    .map(|(x, &j)| x * v[j])
+                    .sum()
+            };
         }
     }
 
@@ -151,11 +161,56 @@ impl Rows {
                 continue;
             }
             let a = self.jadr[i];
-            for k in a..a + self.jnnz[i] {
-                res[self.jind[k]] += self.jval[k] * fi;
+            let nz = self.jnnz[i];
+            let val = &self.jval[a..a + nz];
+            let base = self.jbase[i];
+            if base != NONE {
+                for (r, x) in res[base..base + nz].iter_mut().zip(val) {
+                    *r += x * fi;
+                }
+            } else {
+                for (x, &j) in val.iter().zip(&self.jind[a..a + nz]) {
+                    res[j] += x * fi;
+                }
             }
         }
     }
+
+    /// Marks the rows whose DoFs are contiguous.
+    fn set_bases(&mut self) {
+        for i in 0..self.n {
+            let a = self.jadr[i];
+            let nz = self.jnnz[i];
+            let base = if nz > 0 && self.jind[a + nz - 1] - self.jind[a] == nz - 1 {
+                self.jind[a]
+            } else {
+                NONE
+            };
+            self.jbase.push(base);
+        }
+    }
+}
+
+/// Dot product with four accumulators (lets the compiler vectorise the reduction).
+#[inline(always)]
+pub fn dot(a: &[f64], b: &[f64]) -> f64 {
+    let n = a.len().min(b.len());
+    let (a, b) = (&a[..n], &b[..n]);
+    let mut acc = [0.0f64; 4];
+    let ca = a.chunks_exact(4);
+    let cb = b.chunks_exact(4);
+    let (ra, rb) = (ca.remainder(), cb.remainder());
+    for (x, y) in ca.zip(cb) {
+        acc[0] += x[0] * y[0];
+        acc[1] += x[1] * y[1];
+        acc[2] += x[2] * y[2];
+        acc[3] += x[3] * y[3];
+    }
+    let mut s = (acc[0] + acc[2]) + (acc[1] + acc[3]);
+    for (x, y) in ra.iter().zip(rb) {
+        s += x * y;
+    }
+    s
 }
 
 /// Constant per-model inverse weights at `qpos0` (MuJoCo's `body_invweight0`, `dof_invweight0`).
@@ -488,6 +543,7 @@ pub fn make_rows(
             }
         }
     }
+    rows.set_bases();
     rows.d.clear();
     for i in 0..rows.n {
         let r = rows.r[i];

@@ -50,7 +50,7 @@ pub struct Data {
     pub qacc_smooth: Vec<f64>,
     pub qfrc_constraint: Vec<f64>,
     pub qacc: Vec<f64>,
-    /// Last accepted acceleration (solver warm start).
+    /// The last constraint solution (the solver's warm start: the previous RK4 stage or step).
     pub qacc_warmstart: Vec<f64>,
 
     // ---- scratch (RNE, integrators)

@@ -187,9 +187,12 @@ impl ArticulatedSim {
             d.qfrc_constraint.fill(0.0);
             self.rows.force.clear();
         } else if !self.solver.solve(lay, d, &mut self.rows) {
+            d.qacc_warmstart.fill(0.0);
             return Err(non_finite(d.time, "constraint solution".into()));
         }
+        d.qacc_warmstart.copy_from_slice(&d.qacc);
         if let Some(i) = d.qacc.iter().position(|v| !v.is_finite()) {
+            d.qacc_warmstart.fill(0.0);
             let t = d.time;
             return Err(non_finite(t, self.dof_label("qacc", i)));
         }
@@ -304,7 +307,6 @@ impl ArticulatedSim {
         }
         integrate_pos(lay, &mut d.qpos, &d.qvel, h);
         d.time += h;
-        d.qacc_warmstart.copy_from_slice(&d.qacc);
         d.scratch_nv2 = acc;
         Ok(())
     }
@@ -352,7 +354,6 @@ impl ArticulatedSim {
         }
         integrate_pos(&self.lay, &mut self.d.qpos, &self.dx_vel, h);
         self.d.time = t0 + h;
-        self.d.qacc_warmstart.copy_from_slice(&self.d.qacc);
         Ok(())
     }
 

@@ -11,7 +11,7 @@
 //! piecewise quadratic). Warm start: the better of last step's acceleration and `a₀`.
 //! Convergence: MuJoCo's scaled gradient norm or cost improvement below `tolerance`.
 
-use super::constraint::{RowKind, Rows};
+use super::constraint::{RowKind, Rows, dot};
 use super::data::Data;
 use super::layout::Layout;
 use super::mass_matrix;
@@ -20,7 +20,14 @@ use super::mass_matrix;
 #[derive(Debug, Clone)]
 pub struct Solver {
     nv: usize,
+    /// Dense mass matrix of the current solve.
+    mdense: Vec<f64>,
+    /// `M + Jₐᵀ D Jₐ` (lower triangle), kept across Newton iterations.
+    hq: Vec<f64>,
+    /// Its Cholesky factor.
     h: Vec<f64>,
+    /// Whether each row is in its quadratic zone in `hq`.
+    quad: Vec<bool>,
     x: Vec<f64>,
     ma: Vec<f64>,
     grad: Vec<f64>,
@@ -85,7 +92,10 @@ impl Solver {
     pub fn new(nv: usize, meaninertia: f64) -> Solver {
         Solver {
             nv,
+            mdense: vec![0.0; nv * nv],
+            hq: vec![0.0; nv * nv],
             h: vec![0.0; nv * nv],
+            quad: Vec::new(),
             x: vec![0.0; nv],
             ma: vec![0.0; nv],
             grad: vec![0.0; nv],
@@ -103,6 +113,7 @@ impl Solver {
     /// Reserves row buffers.
     pub fn reserve(&mut self, rows: usize) {
         self.jar.reserve(rows);
+        self.quad.reserve(rows);
         self.jp.reserve(rows);
         self.force.reserve(rows);
     }
@@ -127,9 +138,11 @@ impl Solver {
         self.jar.resize(n, 0.0);
         self.jp.resize(n, 0.0);
         self.force.resize(n, 0.0);
+        self.quad.resize(n, false);
+        mass_matrix::to_dense(lay, &d.qm, &mut self.mdense);
         // warm start: the better of qacc_warmstart and qacc_smooth
         self.x.copy_from_slice(&d.qacc_warmstart);
-        mass_matrix::mul_m(lay, &d.qm, &self.x, &mut self.ma);
+        dense_mul(&self.mdense, nv, &self.x, &mut self.ma);
         rows.mul_j(&self.x, &mut self.jar);
         for i in 0..n {
             self.jar[i] -= rows.aref[i];
@@ -161,8 +174,12 @@ impl Solver {
             if self.scale * gnorm < lay.tolerance {
                 break;
             }
-            // Hessian M + Σ D Jᵀ J over the quadratic rows
-            mass_matrix::to_dense(lay, &d.qm, &mut self.h);
+            // Hessian M + Σ D Jᵀ J over the quadratic rows (lower triangle: chains ascend),
+            // updated for the rows whose state changed since the last iteration
+            let first = self.iterations == 0;
+            if first {
+                self.hq.copy_from_slice(&self.mdense);
+            }
             for i in 0..n {
                 let (_, quad) = row_force(
                     rows.kind[i],
@@ -171,19 +188,22 @@ impl Solver {
                     rows.r[i],
                     rows.floss[i],
                 );
-                if !quad {
-                    continue;
+                let was = !first && self.quad[i];
+                if quad != was {
+                    let a = rows.jadr[i];
+                    let nz = rows.jnnz[i];
+                    let s = if quad { rows.d[i] } else { -rows.d[i] };
+                    add_outer(
+                        &mut self.hq,
+                        nv,
+                        &rows.jind[a..a + nz],
+                        &rows.jval[a..a + nz],
+                        s,
+                    );
                 }
-                let a = rows.jadr[i];
-                let nz = rows.jnnz[i];
-                let di = rows.d[i];
-                for p in a..a + nz {
-                    let (ip, vp) = (rows.jind[p], rows.jval[p] * di);
-                    for q in a..a + nz {
-                        self.h[ip * nv + rows.jind[q]] += vp * rows.jval[q];
-                    }
-                }
+                self.quad[i] = quad;
             }
+            self.h.copy_from_slice(&self.hq);
             if !cholesky(&mut self.h, nv) {
                 ok = false;
                 break;
@@ -192,7 +212,7 @@ impl Solver {
                 self.p[i] = -self.grad[i];
             }
             chol_solve(&self.h, nv, &mut self.p);
-            mass_matrix::mul_m(lay, &d.qm, &self.p, &mut self.mp);
+            dense_mul(&self.mdense, nv, &self.p, &mut self.mp);
             rows.mul_j(&self.p, &mut self.jp);
             let alpha = self.line_search(d, rows);
             self.iterations += 1;
@@ -309,25 +329,59 @@ impl Solver {
     }
 }
 
-/// In-place dense Cholesky (lower triangle, row-major). False if not positive definite.
+/// `h += s · v vᵀ` on the lower triangle, `v` sparse with ascending indices `idx`.
+#[inline]
+fn add_outer(h: &mut [f64], nv: usize, idx: &[usize], val: &[f64], s: f64) {
+    let nz = idx.len();
+    if nz == 0 {
+        return;
+    }
+    if idx[nz - 1] - idx[0] == nz - 1 {
+        // contiguous DoFs (a chain): dense row updates
+        let base = idx[0];
+        for p in 0..nz {
+            let sp = s * val[p];
+            let r = (base + p) * nv + base;
+            for (h, v) in h[r..r + p + 1].iter_mut().zip(&val[..=p]) {
+                *h += sp * v;
+            }
+        }
+    } else {
+        for (p, (&ip, &vp)) in idx.iter().zip(val).enumerate() {
+            let sp = s * vp;
+            let hrow = &mut h[ip * nv..ip * nv + ip + 1];
+            for (&iq, &vq) in idx[..=p].iter().zip(&val[..=p]) {
+                hrow[iq] += sp * vq;
+            }
+        }
+    }
+}
+
+/// `res = m · v` for a dense symmetric `n × n` matrix.
+fn dense_mul(m: &[f64], n: usize, v: &[f64], res: &mut [f64]) {
+    for i in 0..n {
+        res[i] = dot(&m[i * n..i * n + n], v);
+    }
+}
+
+/// In-place dense Cholesky of the lower triangle (row-major). False if not positive definite.
 fn cholesky(a: &mut [f64], n: usize) -> bool {
     for j in 0..n {
-        let mut s = a[j * n + j];
-        for k in 0..j {
-            s -= a[j * n + k] * a[j * n + k];
-        }
+        let (head, tail) = a.split_at_mut(j * n + n);
+        let rj = &head[j * n..j * n + j + 1];
+        let s = rj[j] - dot(&rj[..j], &rj[..j]);
         if !(s > 0.0 && s.is_finite()) {
             return false;
         }
         let ljj = s.sqrt();
-        a[j * n + j] = ljj;
+        head[j * n + j] = ljj;
         let inv = 1.0 / ljj;
+        let rj = &head[j * n..j * n + j];
         for i in j + 1..n {
-            let mut s = a[i * n + j];
-            for k in 0..j {
-                s -= a[i * n + k] * a[j * n + k];
-            }
-            a[i * n + j] = s * inv;
+            let off = (i - j - 1) * n;
+            let ri = &mut tail[off..off + j + 1];
+            let v = (ri[j] - dot(&ri[..j], rj)) * inv;
+            ri[j] = v;
         }
     }
     true
@@ -336,17 +390,15 @@ fn cholesky(a: &mut [f64], n: usize) -> bool {
 /// Solves `L Lᵀ x = b` in place.
 fn chol_solve(l: &[f64], n: usize, b: &mut [f64]) {
     for i in 0..n {
-        let mut s = b[i];
-        for k in 0..i {
-            s -= l[i * n + k] * b[k];
-        }
-        b[i] = s / l[i * n + i];
+        let row = &l[i * n..i * n + i + 1];
+        b[i] = (b[i] - dot(&row[..i], &b[..i])) / row[i];
     }
     for i in (0..n).rev() {
-        let mut s = b[i];
-        for k in i + 1..n {
-            s -= l[k * n + i] * b[k];
+        let row = &l[i * n..i * n + i + 1];
+        let bi = b[i] / row[i];
+        b[i] = bi;
+        for (bk, lk) in b[..i].iter_mut().zip(&row[..i]) {
+            *bk -= lk * bi;
         }
-        b[i] = s / l[i * n + i];
     }
 }
