@@ -100,6 +100,9 @@ pub struct PpoConfig {
     pub vf_coef: f64,
     /// Global gradient-norm clipping threshold (default: 0.5).
     pub max_grad_norm: f64,
+    /// Shards each minibatch is split into for parallel gradient computation (gradients are
+    /// summed in a fixed order, so results do not depend on the thread count) (default: 2).
+    pub update_shards: usize,
     /// Stop the epochs of an update early once the approximate KL exceeds this (default: none).
     pub target_kl: Option<f64>,
     /// Normalise observations with running mean/std statistics (default: true).
@@ -140,6 +143,7 @@ impl Default for PpoConfig {
             ent_coef: 0.0,
             vf_coef: 0.5,
             max_grad_norm: 0.5,
+            update_shards: 2,
             target_kl: None,
             norm_obs: true,
             clip_obs: 10.0,
@@ -177,6 +181,9 @@ impl PpoConfig {
                 self.batch_size(),
                 self.num_minibatches
             ));
+        }
+        if self.update_shards == 0 {
+            return bad("update_shards must be at least 1".into());
         }
         if self.update_epochs == 0 {
             return bad("update_epochs must be at least 1".into());

@@ -6,6 +6,7 @@ use burn::optim::{AdamConfig, GradientsParams, ModuleOptimizer};
 use burn::tensor::{Device, Tensor, TensorData};
 use rand::RngExt;
 use rand_chacha::ChaCha8Rng;
+use rayon::prelude::*;
 
 use crate::buffer::RolloutBuffer;
 use crate::config::PpoConfig;
@@ -108,6 +109,11 @@ impl PpoUpdater {
     }
 
     /// Runs `update_epochs` epochs over `buffer` (advantages computed) at learning rate `lr`.
+    ///
+    /// Each minibatch is split into [`PpoConfig::update_shards`] shards whose gradients are
+    /// computed in parallel (on forked copies of the network, so the autodiff graphs are
+    /// independent) and summed in shard order: the result does not depend on the number of
+    /// threads.
     pub fn update(
         &mut self,
         policy: &mut Policy,
@@ -118,92 +124,69 @@ impl PpoUpdater {
     ) -> Result<UpdateStats> {
         let n = buffer.len();
         let mb = config.minibatch_size().min(n);
-        let nu = buffer.action_dim;
-        let feat = buffer.feat_len;
-        let kind = policy.kind();
-        let spec = policy.spec().clone();
         let mut stats = UpdateStats::default();
         let mut steps = 0usize;
         let mut kl_stop = false;
-        let mut mb_obs = Vec::with_capacity(mb * feat);
 
         for _epoch in 0..config.update_epochs {
             let order = permutation(n, rng);
             for chunk in order.chunks(mb) {
-                if chunk.len() < mb && chunk.len() < 2 {
+                if chunk.len() < 2 {
                     continue;
                 }
-                let b = chunk.len();
-                mb_obs.clear();
-                let mut act = Vec::with_capacity(b * nu);
-                let (mut old_logp, mut adv, mut ret, mut old_v) = (
-                    Vec::with_capacity(b),
-                    Vec::with_capacity(b),
-                    Vec::with_capacity(b),
-                    Vec::with_capacity(b),
-                );
-                for &i in chunk {
-                    mb_obs.extend_from_slice(&buffer.obs[i * feat..(i + 1) * feat]);
-                    act.extend_from_slice(&buffer.actions[i * nu..(i + 1) * nu]);
-                    old_logp.push(buffer.logp[i]);
-                    adv.push(buffer.advantages[i]);
-                    ret.push(buffer.returns[i]);
-                    old_v.push(buffer.values[i]);
+                let adv = minibatch_advantages(buffer, chunk, config.norm_adv);
+                let shards = config.update_shards.clamp(1, chunk.len() / 2);
+                let size = chunk.len().div_ceil(shards);
+                let pieces: Vec<(&[usize], &[f32])> =
+                    chunk.chunks(size).zip(adv.chunks(size)).collect();
+                let total = chunk.len() as f64;
+                let nets: Vec<PolicyNet> = (0..pieces.len())
+                    .map(|i| {
+                        if i == 0 {
+                            policy.net().clone()
+                        } else {
+                            policy.net().clone().fork(&self.device)
+                        }
+                    })
+                    .collect();
+                let policy_ref: &Policy = policy;
+                let results: Vec<Result<ShardOut>> = nets
+                    .into_par_iter()
+                    .zip(pieces.into_par_iter())
+                    .map(|(net, (idx, adv))| {
+                        shard_gradients(
+                            &net,
+                            policy_ref,
+                            buffer,
+                            idx,
+                            adv,
+                            idx.len() as f64 / total,
+                            config,
+                            &self.device,
+                        )
+                    })
+                    .collect();
+                let mut outs = Vec::with_capacity(results.len());
+                for r in results {
+                    outs.push(r?);
                 }
-                if config.norm_adv && b > 1 {
-                    let mean = adv.iter().map(|&a| a as f64).sum::<f64>() / b as f64;
-                    let var = adv.iter().map(|&a| (a as f64 - mean).powi(2)).sum::<f64>()
-                        / (b - 1) as f64;
-                    let std = var.sqrt() + 1e-8;
-                    adv.iter_mut()
-                        .for_each(|a| *a = ((*a as f64 - mean) / std) as f32);
-                }
-                let dev = &self.device;
-                let x = input_tensor(kind, &spec, &mb_obs, b, dev);
-                let actions = Tensor::<2>::from_data(TensorData::new(act, [b, nu]), dev);
-                let old_logp = tensor1(old_logp, dev);
-                let adv = tensor1(adv, dev);
-                let ret = tensor1(ret, dev);
-                let old_v = tensor1(old_v, dev);
-
-                let (mean, log_std, value) = policy.net().forward(x, policy.tree(), b);
-                let inv_std = log_std.clone().neg().exp().unsqueeze::<2>();
-                let z = (actions - mean) * inv_std;
-                let logp = z.square().sum_dim(1).squeeze_dim::<1>(1).mul_scalar(-0.5)
-                    - log_std.clone().sum().unsqueeze::<1>()
-                    - (0.5 * LN_2PI * nu as f64);
-                let log_ratio = logp - old_logp;
-                let ratio = log_ratio.clone().exp();
-                let c = config.clip_coef;
-                let pg1 = adv.clone().neg() * ratio.clone();
-                let pg2 = adv.neg() * ratio.clone().clamp(1.0 - c, 1.0 + c);
-                let pg_loss = pg1.max_pair(pg2).mean();
-
-                let v_err = (value.clone() - ret.clone()).square();
-                let v_loss = if config.clip_vloss {
-                    let clipped = old_v.clone() + (value - old_v).clamp(-c, c);
-                    let v_err2 = (clipped - ret).square();
-                    v_err.max_pair(v_err2).mean().mul_scalar(0.5)
-                } else {
-                    v_err.mean().mul_scalar(0.5)
+                let mut iter = outs.into_iter();
+                let Some(first) = iter.next() else {
+                    continue;
                 };
-                let entropy = log_std.sum().add_scalar(0.5 * (1.0 + LN_2PI) * nu as f64);
-                let loss = pg_loss.clone() + v_loss.clone().mul_scalar(config.vf_coef)
-                    - entropy.clone().mul_scalar(config.ent_coef);
-
-                // Diagnostics (no gradient).
-                let lr_d = log_ratio.detach();
-                let ratio_d = ratio.detach();
-                let approx_kl = scalar((ratio_d.clone().sub_scalar(1.0) - lr_d).mean());
-                let clip_frac =
-                    scalar(ratio_d.sub_scalar(1.0).abs().greater_elem(c).float().mean());
-                let loss_value = scalar(loss.clone().detach());
-                if !loss_value.is_finite() {
+                let mut diag = first.diag;
+                let mut gp = first.grads;
+                for other in iter {
+                    diag.add(&other.diag);
+                    let mut merge = GradMerge {
+                        into: &mut gp,
+                        from: other.grads,
+                    };
+                    policy.net().visit(&mut merge);
+                }
+                if !diag.loss.is_finite() {
                     return Err(RlError::NonFinite("PPO loss".into()));
                 }
-
-                let grads = loss.backward();
-                let mut gp = GradientsParams::from_grads(grads, policy.net());
                 let mut norm = GradNorm {
                     grads: &gp,
                     sum_sq: 0.0,
@@ -224,15 +207,15 @@ impl PpoUpdater {
                 let net = self.optim.step(lr, net, gp);
                 policy.set_net(net);
 
-                stats.policy_loss += scalar(pg_loss.detach());
-                stats.value_loss += scalar(v_loss.detach());
-                stats.entropy += scalar(entropy.detach());
-                stats.approx_kl += approx_kl;
-                stats.clip_frac += clip_frac;
+                stats.policy_loss += diag.policy_loss;
+                stats.value_loss += diag.value_loss;
+                stats.entropy += diag.entropy;
+                stats.approx_kl += diag.approx_kl;
+                stats.clip_frac += diag.clip_frac;
                 stats.grad_norm += grad_norm;
                 steps += 1;
                 if let Some(target) = config.target_kl
-                    && approx_kl > target
+                    && diag.approx_kl > target
                 {
                     kl_stop = true;
                     break;
@@ -255,6 +238,144 @@ impl PpoUpdater {
         stats.explained_variance = explained_variance(&buffer.values, &buffer.returns);
         Ok(stats)
     }
+}
+
+/// The minibatch's advantages, normalised over the whole minibatch if asked.
+fn minibatch_advantages(buffer: &RolloutBuffer, chunk: &[usize], normalize: bool) -> Vec<f32> {
+    let mut adv: Vec<f32> = chunk.iter().map(|&i| buffer.advantages[i]).collect();
+    let b = adv.len();
+    if normalize && b > 1 {
+        let mean = adv.iter().map(|&a| a as f64).sum::<f64>() / b as f64;
+        let var = adv.iter().map(|&a| (a as f64 - mean).powi(2)).sum::<f64>() / (b - 1) as f64;
+        let std = var.sqrt() + 1e-8;
+        adv.iter_mut()
+            .for_each(|a| *a = ((*a as f64 - mean) / std) as f32);
+    }
+    adv
+}
+
+/// Loss terms of one shard, already weighted by the shard's share of the minibatch.
+#[derive(Debug, Clone, Copy, Default)]
+struct Diag {
+    loss: f64,
+    policy_loss: f64,
+    value_loss: f64,
+    entropy: f64,
+    approx_kl: f64,
+    clip_frac: f64,
+}
+
+impl Diag {
+    fn add(&mut self, o: &Diag) {
+        self.loss += o.loss;
+        self.policy_loss += o.policy_loss;
+        self.value_loss += o.value_loss;
+        self.entropy += o.entropy;
+        self.approx_kl += o.approx_kl;
+        self.clip_frac += o.clip_frac;
+    }
+}
+
+struct ShardOut {
+    grads: GradientsParams,
+    diag: Diag,
+}
+
+/// Adds `from`'s gradients into `into`, parameter by parameter.
+struct GradMerge<'a> {
+    into: &'a mut GradientsParams,
+    from: GradientsParams,
+}
+
+impl ModuleVisitor for GradMerge<'_> {
+    fn visit_float<const D: usize>(&mut self, param: &Param<Tensor<D>>) {
+        let Some(b) = self.from.remove::<D>(param.id) else {
+            return;
+        };
+        let sum = match self.into.remove::<D>(param.id) {
+            Some(a) => a + b,
+            None => b,
+        };
+        self.into.register::<D>(param.id, sum);
+    }
+}
+
+/// Forward and backward of the PPO loss on the samples `idx` (advantages `adv`), scaled by
+/// `weight` (the shard's share of the minibatch), with `net`.
+#[allow(clippy::too_many_arguments)]
+fn shard_gradients(
+    net: &PolicyNet,
+    policy: &Policy,
+    buffer: &RolloutBuffer,
+    idx: &[usize],
+    adv: &[f32],
+    weight: f64,
+    config: &PpoConfig,
+    dev: &Device,
+) -> Result<ShardOut> {
+    let b = idx.len();
+    let nu = buffer.action_dim;
+    let feat = buffer.feat_len;
+    let mut obs = Vec::with_capacity(b * feat);
+    let mut act = Vec::with_capacity(b * nu);
+    let (mut old_logp, mut ret, mut old_v) = (
+        Vec::with_capacity(b),
+        Vec::with_capacity(b),
+        Vec::with_capacity(b),
+    );
+    for &i in idx {
+        obs.extend_from_slice(&buffer.obs[i * feat..(i + 1) * feat]);
+        act.extend_from_slice(&buffer.actions[i * nu..(i + 1) * nu]);
+        old_logp.push(buffer.logp[i]);
+        ret.push(buffer.returns[i]);
+        old_v.push(buffer.values[i]);
+    }
+    let x = input_tensor(policy.kind(), policy.spec(), &obs, b, dev);
+    let actions = Tensor::<2>::from_data(TensorData::new(act, [b, nu]), dev);
+    let old_logp = tensor1(old_logp, dev);
+    let adv = tensor1(adv.to_vec(), dev);
+    let ret = tensor1(ret, dev);
+    let old_v = tensor1(old_v, dev);
+
+    let (mean, log_std, value) = net.forward(x, policy.tree(), b);
+    let inv_std = log_std.clone().neg().exp().unsqueeze::<2>();
+    let z = (actions - mean) * inv_std;
+    let logp = z.square().sum_dim(1).squeeze_dim::<1>(1).mul_scalar(-0.5)
+        - log_std.clone().sum().unsqueeze::<1>()
+        - (0.5 * LN_2PI * nu as f64);
+    let log_ratio = logp - old_logp;
+    let ratio = log_ratio.clone().exp();
+    let c = config.clip_coef;
+    let pg1 = adv.clone().neg() * ratio.clone();
+    let pg2 = adv.neg() * ratio.clone().clamp(1.0 - c, 1.0 + c);
+    let pg_loss = pg1.max_pair(pg2).mean();
+
+    let v_err = (value.clone() - ret.clone()).square();
+    let v_loss = if config.clip_vloss {
+        let clipped = old_v.clone() + (value - old_v).clamp(-c, c);
+        let v_err2 = (clipped - ret).square();
+        v_err.max_pair(v_err2).mean().mul_scalar(0.5)
+    } else {
+        v_err.mean().mul_scalar(0.5)
+    };
+    let entropy = log_std.sum().add_scalar(0.5 * (1.0 + LN_2PI) * nu as f64);
+    let loss = (pg_loss.clone() + v_loss.clone().mul_scalar(config.vf_coef)
+        - entropy.clone().mul_scalar(config.ent_coef))
+    .mul_scalar(weight);
+
+    let lr_d = log_ratio.detach();
+    let ratio_d = ratio.detach();
+    let diag = Diag {
+        loss: scalar(loss.clone().detach()),
+        policy_loss: weight * scalar(pg_loss.detach()),
+        value_loss: weight * scalar(v_loss.detach()),
+        entropy: weight * scalar(entropy.detach()),
+        approx_kl: weight * scalar((ratio_d.clone().sub_scalar(1.0) - lr_d).mean()),
+        clip_frac: weight * scalar(ratio_d.sub_scalar(1.0).abs().greater_elem(c).float().mean()),
+    };
+    let grads = loss.backward();
+    let grads = GradientsParams::from_grads(grads, net);
+    Ok(ShardOut { grads, diag })
 }
 
 /// 1 − Var(returns − values)/Var(returns) (NaN-free: 0 when the returns are constant).
