@@ -77,13 +77,6 @@ impl rl::RunProgress for Bar {
     }
 }
 
-/// The task's starting robot in this repository (`assets/robots/TASK.xml`).
-fn starting_robot_path(task: TaskKind) -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("assets/robots")
-        .join(format!("{}.xml", task.name()))
-}
-
 /// Merges a JSON object of overrides into `base`.
 fn apply_overrides(base: &PpoConfig, path: &PathBuf) -> anyhow::Result<PpoConfig> {
     let text =
@@ -115,16 +108,8 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         Some(path) => {
             mjcf::parse_file(path).with_context(|| format!("loading {}", path.display()))?
         }
-        None => {
-            let path = starting_robot_path(args.task);
-            mjcf::parse_file(&path).with_context(|| {
-                format!(
-                    "loading the {} starting robot {}",
-                    args.task,
-                    path.display()
-                )
-            })?
-        }
+        None => physics::tasks::starting::starting_robot(args.task)
+            .with_context(|| format!("loading the {} starting robot", args.task))?,
     };
     let hash = mjcf::canonical_hash(&model);
     let canonical = mjcf::write(&model);
