@@ -41,9 +41,15 @@ impl Dense {
 }
 
 /// Applies `act` elementwise.
+///
+/// `tanh` is computed as `2·σ(2x) − 1`: the same function, but flex evaluates `σ` with `expf`,
+/// while its `tanh` calls libm's `tanhf` (→ `expm1f`), which profiling showed to be ~half of all
+/// PPO time (forward and backward) on the MLP.
 fn apply(act: Activation, x: Tensor<2>) -> Tensor<2> {
     match act {
-        Activation::Tanh => activation::tanh(x),
+        Activation::Tanh => activation::sigmoid(x.mul_scalar(2.0))
+            .mul_scalar(2.0)
+            .sub_scalar(1.0),
         Activation::Relu => activation::relu(x),
     }
 }
