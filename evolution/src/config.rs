@@ -108,12 +108,12 @@ impl Default for MigrationConfig {
 #[serde(default, deny_unknown_fields)]
 pub struct FitnessConfig {
     /// PPO environment steps to train the base controller π0 on the seed designs
-    /// (default: 60 000).
+    /// (default: 20 000).
     pub pretrain_steps: u64,
     /// Load π0 from this directory instead of training it (default: none).
     pub pi0: Option<PathBuf>,
     /// PPO environment steps of stage-2 fine-tuning of the parent's policy on a child
-    /// (default: 8 000).
+    /// (default: 4 096).
     pub finetune_steps: u64,
     /// A child whose stage-1 (zero-shot) score is below this fraction of its parent's fitness
     /// stops after stage 1 (default: 0.3).
@@ -130,9 +130,9 @@ pub struct FitnessConfig {
 impl Default for FitnessConfig {
     fn default() -> Self {
         FitnessConfig {
-            pretrain_steps: 60_000,
+            pretrain_steps: 20_000,
             pi0: None,
-            finetune_steps: 8_000,
+            finetune_steps: 4_096,
             stage1_threshold: 0.3,
             episodes: 2,
             horizon: 1000,
@@ -243,11 +243,11 @@ pub struct EvolutionConfig {
     pub seed: u64,
     /// Number of islands m (default: 2).
     pub islands: usize,
-    /// Individuals kept per island n (default: 6).
+    /// Individuals kept per island n (default: 4).
     pub island_size: usize,
-    /// Generations after the seed generation (default: 6).
+    /// Generations after the seed generation (default: 4).
     pub generations: u32,
-    /// Offspring per island per generation (default: 4).
+    /// Offspring per island per generation (default: 3).
     pub offspring: usize,
     /// Variation operator (default: builtin).
     pub operator: OperatorKind,
@@ -277,9 +277,9 @@ impl Default for EvolutionConfig {
             backend: Backend::Articulated,
             seed: 1,
             islands: 2,
-            island_size: 6,
-            generations: 6,
-            offspring: 4,
+            island_size: 4,
+            generations: 4,
+            offspring: 3,
             operator: OperatorKind::Builtin,
             crossover_rate: 0.25,
             seeds_dir: None,

@@ -76,6 +76,18 @@ pub fn rollout_stats(
     collect(task.as_mut(), &mut act, seed, robot.options.horizon).map_err(|e| e.to_string())
 }
 
+/// Saves a checkpoint directory so that it appears complete or not at all: written beside
+/// its destination, then renamed into place (a worker killed half way leaves no half policy).
+fn save_atomic(ckpt: &Checkpoint, out: &std::path::Path) -> Result<(), String> {
+    let tmp = out.with_extension(format!("tmp{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&tmp);
+    ckpt.save(&tmp).map_err(|e| e.to_string())?;
+    if out.exists() {
+        std::fs::remove_dir_all(out).map_err(|e| format!("{}: {e}", out.display()))?;
+    }
+    std::fs::rename(&tmp, out).map_err(|e| format!("{}: {e}", out.display()))
+}
+
 impl Evaluator for RlEvaluator {
     fn pretrain(&self, req: &PretrainRequest) -> Result<PathBuf, String> {
         if req.seeds.is_empty() {
@@ -174,7 +186,7 @@ impl Evaluator for RlEvaluator {
         }
         let mut ckpt = Checkpoint::new(tuned, codec::hash(&robot.model), req.seed);
         ckpt.meta.eval = Some(s2.clone());
-        if let Err(e) = ckpt.save(&req.policy_out) {
+        if let Err(e) = save_atomic(&ckpt, &req.policy_out) {
             return EvalResult::failed(format!("saving the fine-tuned policy: {e}"));
         }
         EvalResult {

@@ -8,7 +8,12 @@
 //! exactly the streams an uninterrupted run would have used.
 
 use rand::SeedableRng;
-use rand_chacha::ChaCha8Rng;
+
+/// Sampling methods (`random`, `random_range`, `random_bool`) on any generator.
+pub use rand::RngExt;
+/// The generator every operator receives (re-exported so that implementing an operator needs
+/// no extra dependency).
+pub use rand_chacha::ChaCha8Rng;
 
 /// What a stream is used for (part of its derivation, so streams never collide).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
