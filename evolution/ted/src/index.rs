@@ -28,7 +28,7 @@ pub(crate) struct Orientation {
     pub keyroots: Vec<usize>,
 }
 
-/// Label-free structure of one tree, as used by [`apted`](crate::apted).
+/// Label-free structure of one tree, as used by [`apted`](mod@crate::apted).
 #[derive(Debug, Clone, Default)]
 pub struct TreeIndex {
     pub(crate) n: usize,
@@ -37,6 +37,9 @@ pub struct TreeIndex {
     /// Children of `v` are `children[child_start[v]..child_start[v + 1]]`, left to right.
     pub(crate) child_start: Vec<usize>,
     pub(crate) children: Vec<usize>,
+    /// Whether each node is the first (last) child of its parent (the root is neither).
+    pub(crate) first_child: Vec<bool>,
+    pub(crate) last_child: Vec<bool>,
     /// Preorder id → right-to-left preorder position, and back.
     pub(crate) pre_r: Vec<usize>,
     pub(crate) pre_r_to_l: Vec<usize>,
@@ -87,8 +90,12 @@ impl TreeIndex {
         }
         let rld: Vec<usize> = (0..n).map(|v| v + size[v] - 1).collect();
 
-        let is_first = |v: usize| parent[v] != NONE && children[child_start[parent[v]]] == v;
-        let is_last = |v: usize| parent[v] != NONE && children[child_start[parent[v] + 1] - 1] == v;
+        let first_child: Vec<bool> = (0..n)
+            .map(|v| parent[v] != NONE && children[child_start[parent[v]]] == v)
+            .collect();
+        let last_child: Vec<bool> = (0..n)
+            .map(|v| parent[v] != NONE && children[child_start[parent[v] + 1] - 1] == v)
+            .collect();
 
         let mut left = Orientation {
             post_to_pre: vec![0; n],
@@ -106,10 +113,10 @@ impl TreeIndex {
             left.post_to_pre[post_l[v]] = v;
             left.lml[post_l[v]] = post_l[lld[v]];
             right.lml[n - 1 - v] = n - 1 - rld[v];
-            if !is_first(v) {
+            if !first_child[v] {
                 left.keyroots.push(post_l[v]);
             }
-            if !is_last(v) {
+            if !last_child[v] {
                 right.keyroots.push(n - 1 - v);
             }
         }
@@ -151,6 +158,8 @@ impl TreeIndex {
             parent,
             child_start,
             children,
+            first_child,
+            last_child,
             pre_r,
             pre_r_to_l,
             lld,

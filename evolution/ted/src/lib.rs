@@ -4,12 +4,12 @@
 //!
 //! * Trees: [`Tree`], [`TreeBuilder`], bracket notation ([`parse_bracket`], [`to_bracket`]).
 //! * Costs: [`CostModel`] with [`UnitCost`], [`PerOpCost`], [`FnCost`].
-//! * Distances: [`distance`] (APTED), [`apted`], [`apted_indexed`] for pre-indexed
-//!   [`IndexedTree`]s, [`zhang_shasha`]; normalised distance and similarity in [`normalize`].
+//! * Distances: [`distance`] (APTED), [`apted()`], [`apted_indexed`] for pre-indexed
+//!   [`IndexedTree`]s, [`zhang_shasha()`]; normalised distance and similarity in [`normalize`].
 //! * Robots: [`kinematic`] turns an [`mjcf::Model`] into a canonical kinematic tree
 //!   ([`RobotTree`]) with a kinematic cost model and a topology-only variant;
 //!   [`model_distance`] for one pair; [`jsd`] (limb-length Jensen–Shannon divergence) and
-//!   [`diversity`] (pairwise tables and means of a set, paper Appendix E).
+//!   [`diversity()`] (pairwise tables and means of a set, paper Appendix E).
 //!
 //! Edit operations (Zhang & Shasha 1989): *delete* a node (its children take its place, in
 //! order), *insert* a node above a run of consecutive siblings, *rename* a node. TED is the

@@ -1,7 +1,7 @@
 //! Zhang & Shasha (1989), "Simple fast algorithms for the editing distance between trees and
 //! related problems", SIAM J. Comput. 18(6). The classic keyroot dynamic program.
 //!
-//! Kept deliberately plain and separate from [`apted`](crate::apted) (its own postorder
+//! Kept deliberately plain and separate from [`apted`](mod@crate::apted) (its own postorder
 //! indexing, no shared code) so the two can check each other. Time O(n·m·min(depth₁,
 //! leaves₁)·min(depth₂, leaves₂)); memory two n×m tables; no recursion.
 

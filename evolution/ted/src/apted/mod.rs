@@ -3,14 +3,14 @@
 //! and memory-efficient", Information Systems 56, 2016). Written from the papers, in-house.
 //!
 //! Two phases:
-//! 1. [`strategy`]: for every pair of subtrees (F_v, G_w), the root-leaf path (in F_v or in
+//! 1. `strategy`: for every pair of subtrees (F_v, G_w), the root-leaf path (in F_v or in
 //!    G_w; leftmost, rightmost or any other) whose decomposition needs the fewest
 //!    subproblems, by a dynamic program over all pairs (O(n·m) time and memory).
 //! 2. The general decomposition (`gted`): for the chosen path, first solve every
 //!    relevant subtree (hanging off the path) against the other subtree, then run a
 //!    single-path function that fills the distances of all path nodes against all nodes of
-//!    the other subtree: [`spf`] (one-node trees; leftmost and rightmost paths, Zhang–Shasha
-//!    style) or [`spfa`] (any path, forests shrinking from both sides).
+//!    the other subtree: `spf` (one-node trees; leftmost and rightmost paths, Zhang–Shasha
+//!    style) or `spfa` (any path, forests shrinking from both sides).
 //!
 //! The decomposition runs on an explicit task stack, so deep trees never recurse. Memory:
 //! the n×m distance and strategy matrices plus tables of at most n·m cells (the all-path

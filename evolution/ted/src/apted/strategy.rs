@@ -20,67 +20,69 @@ use crate::index::{NONE, TreeIndex};
 /// leaf (preorder id).
 pub(crate) const IN_G: u32 = 1 << 31;
 
-/// Per-child sums of one node, over the columns (F side) or slots (G side).
-#[derive(Clone)]
-struct Acc {
+/// Per-child sums of one node at one position (a column on the F side, a slot on the G side).
+#[derive(Clone, Copy)]
+struct Cell {
     /// Σ cost of the children.
-    sum: Vec<f64>,
+    sum: f64,
     /// Σ over relevant subtrees of the leftmost path (first child's value + other children's costs).
-    left: Vec<f64>,
+    left: f64,
     /// The same for the rightmost path.
-    right: Vec<f64>,
+    right: f64,
     /// min over children c of (best path sum of c − cost of c).
-    best: Vec<f64>,
+    best: f64,
     /// Leaf of the path achieving `best`.
-    leaf: Vec<u32>,
+    leaf: u32,
 }
+
+const EMPTY_CELL: Cell = Cell {
+    sum: 0.0,
+    left: 0.0,
+    right: 0.0,
+    best: f64::INFINITY,
+    leaf: 0,
+};
+
+/// Per-child sums of one node over all positions.
+#[derive(Clone)]
+struct Acc(Vec<Cell>);
 
 impl Acc {
     fn new(len: usize) -> Self {
-        Acc {
-            sum: vec![0.0; len],
-            left: vec![0.0; len],
-            right: vec![0.0; len],
-            best: vec![f64::INFINITY; len],
-            leaf: vec![0; len],
-        }
+        Acc(vec![EMPTY_CELL; len])
     }
 
     fn clear(&mut self) {
-        self.sum.fill(0.0);
-        self.left.fill(0.0);
-        self.right.fill(0.0);
-        self.best.fill(f64::INFINITY);
+        self.0.fill(EMPTY_CELL);
     }
 
     fn reset(&mut self, i: usize) {
-        self.sum[i] = 0.0;
-        self.left[i] = 0.0;
-        self.right[i] = 0.0;
-        self.best[i] = f64::INFINITY;
+        self.0[i] = EMPTY_CELL;
     }
 
     /// The sums at position `i` as the values of the pair.
     fn values(&self, i: usize) -> Values {
+        let c = &self.0[i];
         Values {
             cost: 0.0,
-            left: self.left[i],
-            right: self.right[i],
-            best: self.sum[i] + self.best[i],
-            leaf: self.leaf[i],
+            left: c.left,
+            right: c.right,
+            best: c.sum + c.best,
+            leaf: c.leaf,
         }
     }
 
     /// Adds child values at position `i`.
     #[inline]
     fn add(&mut self, i: usize, first: bool, last: bool, child: &Values) {
-        self.sum[i] += child.cost;
-        self.left[i] += if first { child.left } else { child.cost };
-        self.right[i] += if last { child.right } else { child.cost };
+        let c = &mut self.0[i];
+        c.sum += child.cost;
+        c.left += if first { child.left } else { child.cost };
+        c.right += if last { child.right } else { child.cost };
         let cand = child.best - child.cost;
-        if cand < self.best[i] {
-            self.best[i] = cand;
-            self.leaf[i] = child.leaf;
+        if cand < c.best {
+            c.best = cand;
+            c.leaf = child.leaf;
         }
     }
 }
@@ -108,27 +110,13 @@ impl Values {
     }
 }
 
-/// First/last-child flags of every node (the root is neither).
-fn child_flags(t: &TreeIndex) -> (Vec<bool>, Vec<bool>) {
-    let mut first = vec![false; t.n];
-    let mut last = vec![false; t.n];
-    for p in 0..t.n {
-        let kids = t.kids(p);
-        if let (Some(&a), Some(&b)) = (kids.first(), kids.last()) {
-            first[a] = true;
-            last[b] = true;
-        }
-    }
-    (first, last)
-}
-
 /// The strategy matrix: `code[v * m + w]` for the pair (F_v, G_w) (unused for pairs where one
 /// side is a single node). `predicted` receives the root pair's cost.
 pub(crate) fn compute(f: &TreeIndex, g: &TreeIndex, predicted: Option<&mut f64>) -> Vec<u32> {
     let (n, m) = (f.n, g.n);
     let mut code = vec![0u32; n * m];
-    let (f_first, f_last) = child_flags(f);
-    let (g_first, g_last) = child_flags(g);
+    let (f_first, f_last) = (&f.first_child, &f.last_child);
+    let (g_first, g_last) = (&g.first_child, &g.last_child);
     // F-side accumulators, one row per node with a finished child; freed rows are reused
     let mut rows: Vec<Option<Acc>> = vec![None; n];
     let mut pool: Vec<Acc> = Vec::new();

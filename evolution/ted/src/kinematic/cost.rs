@@ -2,22 +2,29 @@
 //!
 //! * delete = insert = `node + size·(length + radius) + joint·#joints`: removing a big,
 //!   jointed limb costs more than a small bare one.
-//! * rename = `min(del(a) + ins(b), r(a, b))` with
-//!   `r = shape·[types differ] + size·(|Δlength| + |Δradius|) + direction·∠(a, b)/π
-//!   + offset·|Δattachment| + joints(a, b)`, where `joints` matches the two joint sets optimally (up to
-//!   [`MAX_MATCHED_JOINTS`] joints; beyond, in sorted order), a matched pair costing
-//!   `min(2·joint, axis·∠lines/(π/2) + range·Δrange + gear·min(1, |Δgear|/gear_ref))` (or
-//!   `2·joint` when their types differ) and an unmatched joint `joint`.
+//! * rename = `min(del(a) + ins(b), r(a, b))` with `r` the sum of
+//!   - `shape·[types differ]`,
+//!   - `size·(|Δlength| + |Δradius|)`,
+//!   - `direction·|u − v| / 2` for the unit limb directions u, v (0 same, 1 opposite; 1 when
+//!     only one limb has a direction),
+//!   - `offset·|Δattachment|`,
+//!   - `joints(a, b)`: the two joint sets matched optimally (up to [`MAX_MATCHED_JOINTS`]
+//!     joints; beyond, in sorted order), an unmatched joint costing `joint`, a matched pair
+//!     `min(2·joint, axis·min(|u − v|, |u + v|) / √2 + range·Δrange + gear·min(1,
+//!     |Δgear|/gear_ref))` for unit axes u, v (a distance between lines: 0 same line, 1
+//!     perpendicular), or `2·joint` when their types differ.
 //!
 //! Rename is 0 for equal labels, symmetric, and never more than delete + insert. Every term is
-//! a metric on its attribute (angles between directions and between lines are metrics,
-//! capped and truncated metrics stay metrics) and `|del(a) − del(b)| <= r(a, b)`, so the costs
-//! form a metric on labels plus the empty label and the tree edit distance is a metric too
-//! (with up to [`MAX_MATCHED_JOINTS`] joints per body).
+//! a metric on its attribute (chord distances on the sphere and between lines — the
+//! antipodal quotient — are metrics, capped and truncated metrics stay metrics; chords are
+//! used rather than angles because they need no `acos` in the innermost loop) and
+//! `|del(a) − del(b)| <= r(a, b)`, so the costs form a metric on labels plus the empty label
+//! and the tree edit distance is a metric too (with up to [`MAX_MATCHED_JOINTS`] joints per
+//! body).
 
 use std::f64::consts::PI;
 
-use super::label::{BodyLabel, JointLabel, Kind};
+use super::label::{BodyLabel, JointLabel, Kind, UNIT_QUANTUM};
 use crate::cost::CostModel;
 
 /// Joint sets up to this size are matched optimally (by trying every assignment); larger
@@ -34,15 +41,16 @@ pub struct KinematicCost {
     pub size: f64,
     /// Rename: the limb shapes differ (default: 0.5).
     pub shape: f64,
-    /// Rename: × angle between the limb directions / π, or × 1 when only one limb has a
-    /// direction (default: 0.5).
+    /// Rename: × |u − v| / 2 between the unit limb directions (1 for opposite directions, and
+    /// when only one limb has a direction) (default: 0.5).
     pub direction: f64,
     /// Rename: per metre between the attachment points (default: 0.5 per m).
     pub offset: f64,
     /// Per joint in delete/insert, and per unmatched joint in rename; a matched pair costs at
     /// most twice this (default: 0.5).
     pub joint: f64,
-    /// Matched joints: × angle between the axes (as lines) / (π/2) (default: 0.5).
+    /// Matched joints: × min(|u − v|, |u + v|) / √2 between the unit axes, a distance between
+    /// lines (1 for perpendicular axes) (default: 0.5).
     pub axis: f64,
     /// Matched joints: × (|Δlow| + |Δhigh|) / 2π for hinges (rad) or / 2 m for slides, or × 1
     /// when only one is limited (default: 0.5).
@@ -86,9 +94,11 @@ impl KinematicCost {
         r +=
             self.size * ((a.length_m() - b.length_m()).abs() + (a.radius_m() - b.radius_m()).abs());
         r += self.direction
-            * match (a.direction_unit(), b.direction_unit()) {
-                (Some(u), Some(v)) => angle(dot(&u, &v)) / PI,
-                (None, None) => 0.0,
+            * match (a.direction == [0; 3], b.direction == [0; 3]) {
+                (false, false) => {
+                    (0.5 * UNIT_QUANTUM * norm_diff(&a.direction, &b.direction, 1)).min(1.0)
+                }
+                (true, true) => 0.0,
                 _ => 1.0,
             };
         let (p, q) = (a.offset_m(), b.offset_m());
@@ -111,8 +121,9 @@ impl KinematicCost {
             return 0.0;
         }
         let mut d = 0.0;
-        if let (Some(u), Some(v)) = (a.axis_unit(), b.axis_unit()) {
-            d += self.axis * angle(dot(&u, &v).abs()) / (PI / 2.0);
+        if a.axis != [0; 3] && b.axis != [0; 3] {
+            let line = norm_diff(&a.axis, &b.axis, 1).min(norm_diff(&a.axis, &b.axis, -1));
+            d += self.axis * (UNIT_QUANTUM * line / std::f64::consts::SQRT_2).min(1.0);
         }
         if matches!(a.kind, Kind::Hinge | Kind::Slide) {
             let scale = if a.kind == Kind::Hinge { 2.0 * PI } else { 2.0 };
@@ -178,13 +189,12 @@ fn permutations(items: &mut [usize], f: &mut impl FnMut(&[usize])) {
     }
 }
 
-fn dot(u: &[f64; 3], v: &[f64; 3]) -> f64 {
-    u[0] * v[0] + u[1] * v[1] + u[2] * v[2]
-}
-
-/// `acos` clamped against rounding.
-fn angle(cos: f64) -> f64 {
-    cos.clamp(-1.0, 1.0).acos()
+/// `|u − sign·v|` of two quantized vectors, in quanta. (The quantized unit vectors are unit
+/// only to within a quantum; the terms using this are capped at 1, which keeps them metrics.)
+#[inline]
+fn norm_diff(u: &[i32; 3], v: &[i32; 3], sign: i32) -> f64 {
+    let d = |i: usize| f64::from(u[i] - sign * v[i]);
+    (d(0) * d(0) + d(1) * d(1) + d(2) * d(2)).sqrt()
 }
 
 impl CostModel<BodyLabel> for KinematicCost {
@@ -280,8 +290,10 @@ mod tests {
         let x2 = hinge([1000, 0, 0], Some([-400, 500]), 0);
         let d = c.joints(&[x, y], &[y, x2]);
         assert!((d - 0.5 * 0.1 / (2.0 * PI)).abs() < 1e-12, "{d}");
-        // perpendicular axes: a quarter turn costs the full axis weight
+        // perpendicular axes cost the full axis weight, opposite axes nothing (same line)
         assert!((c.joint_pair(Some(&x), Some(&y)) - 0.5).abs() < 1e-12);
+        let flipped = hinge([-1000, 0, 0], Some([-500, 500]), 0);
+        assert!(c.joint_pair(Some(&x), Some(&flipped)).abs() < 1e-12);
         // a missing joint costs `joint`; different kinds the cap
         assert_eq!(c.joints(&[x], &[]), 0.5);
         let ball = JointLabel {
@@ -291,6 +303,29 @@ mod tests {
             gear: 0,
         };
         assert_eq!(c.joint_pair(Some(&x), Some(&ball)), 1.0);
+    }
+
+    #[test]
+    fn directions_use_the_chord_distance() {
+        let c = KinematicCost::default();
+        let along = |d: [i32; 3]| BodyLabel {
+            direction: d,
+            ..capsule(300, vec![])
+        };
+        let (down, up, side) = (
+            along([0, 0, -1000]),
+            along([0, 0, 1000]),
+            along([1000, 0, 0]),
+        );
+        assert!((c.difference(&down, &up) - 0.5).abs() < 1e-12);
+        assert!((c.difference(&down, &side) - 0.5 * 2f64.sqrt() / 2.0).abs() < 1e-12);
+        let ball = BodyLabel {
+            shape: Shape::Sphere,
+            direction: [0; 3],
+            ..capsule(300, vec![])
+        };
+        // shape differs (0.5) and only one has a direction (0.5)
+        assert!((c.difference(&down, &ball) - 1.0).abs() < 1e-12);
     }
 
     #[test]
