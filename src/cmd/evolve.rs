@@ -13,9 +13,16 @@ use evolution::progress::Progress;
 use evolution::{Engine, EvolutionConfig, setup};
 use indicatif::{ProgressBar, ProgressStyle};
 
-/// Arguments of `morphogen evolve`.
+/// Arguments of `morphogen evolve` (boxed: they are many, and the command enum stays small).
 #[derive(clap::Args)]
 pub struct Args {
+    #[command(flatten)]
+    inner: Box<EvolveArgs>,
+}
+
+/// The flags of `morphogen evolve`.
+#[derive(clap::Args)]
+pub struct EvolveArgs {
     /// Task: hopper, ant, swimmer or gap (not needed with --resume).
     pub task: Option<String>,
     /// Variation operator: builtin (default), blind (NGE), rgs (random graph search) or llm.
@@ -154,7 +161,7 @@ impl Progress for Bar {
     }
 }
 
-fn config_from_args(args: &Args) -> anyhow::Result<EvolutionConfig> {
+fn config_from_args(args: &EvolveArgs) -> anyhow::Result<EvolutionConfig> {
     let mut c = match &args.config {
         Some(p) => EvolutionConfig::from_file(p)?,
         None => EvolutionConfig::default(),
@@ -213,6 +220,7 @@ fn serve_worker(config_path: &Path) -> anyhow::Result<ExitCode> {
 
 /// Runs the subcommand.
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
+    let args = *args.inner;
     if let Some(cfg) = &args.eval_worker {
         return serve_worker(cfg);
     }
