@@ -1,0 +1,53 @@
+//! The rapier backend against every MuJoCo reference rollout in `tests/data/reference/`,
+//! with the tolerance table of `physics::crosscheck::TOLERANCES` (see `docs/fidelity.md`).
+
+use std::path::PathBuf;
+
+use physics::crosscheck::{Reference, run};
+use physics::{Backend, SimOptions};
+
+fn reference(name: &str) -> Reference {
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../tests/data/reference")
+        .join(format!("{name}.json"));
+    match Reference::load(&path) {
+        Ok(r) => r,
+        Err(e) => panic!("{e}"),
+    }
+}
+
+fn check(name: &str) {
+    let r = reference(name);
+    let report = match run(&r, Backend::Rapier, &SimOptions::default()) {
+        Ok(rep) => rep,
+        Err(e) => panic!("{e}"),
+    };
+    println!("{}", report.to_text());
+    let failed: Vec<_> = report.checks.iter().filter(|c| !c.pass).collect();
+    assert!(failed.is_empty(), "{name}: failed checks {failed:?}");
+}
+
+#[test]
+fn a_chain3_swing() {
+    check("a_chain3_swing");
+}
+
+#[test]
+fn b_chain3_torque() {
+    check("b_chain3_torque");
+}
+
+#[test]
+fn c_hopper_zero() {
+    check("c_hopper_zero");
+}
+
+#[test]
+fn e_swimmer_wave() {
+    check("e_swimmer_wave");
+}
+
+#[test]
+fn f_ant_zero() {
+    check("f_ant_zero");
+}
