@@ -263,3 +263,26 @@ fn bad_input_is_a_clear_error() {
     assert!(String::from_utf8_lossy(&out.stderr).contains("not a checkpoint"));
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// Two processes with the same seed write the same training curve (every column but fps).
+#[test]
+fn same_seed_same_curve_across_processes() {
+    let dir = scratch("det");
+    let curve = |name: &str| {
+        let out = dir.join(name);
+        ok(&train(&dir, &["--out", out.to_str().unwrap()]));
+        std::fs::read_to_string(out.join("metrics.csv"))
+            .unwrap()
+            .lines()
+            .map(|l| {
+                let cols: Vec<&str> = l.split(',').collect();
+                [&cols[..6], &cols[7..]].concat().join(",")
+            })
+            .collect::<Vec<_>>()
+    };
+    let a = curve("a");
+    let b = curve("b");
+    assert_eq!(a.len(), 5);
+    assert_eq!(a, b);
+    let _ = std::fs::remove_dir_all(&dir);
+}
