@@ -336,3 +336,73 @@ impl GraphNet {
         (mean, log_std, value)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::policy::to_vec;
+
+    fn graph() -> GraphSpec {
+        // 0 ─┬─ 1 ── 3
+        //    └─ 2
+        GraphSpec {
+            n_nodes: 4,
+            node_dim: 2,
+            parent: vec![None, Some(0), Some(0), Some(1)],
+            depth: vec![0, 1, 1, 2],
+            max_actuators_per_node: 3,
+            actuator_slot: vec![(1, 0), (2, 2), (2, 1), (3, 0)],
+        }
+    }
+
+    #[test]
+    fn tree_matrices_average_children_and_pick_parents() {
+        let dev = Device::flex();
+        let t = TreeTensors::new(&graph(), &dev);
+        let child = to_vec(t.child_mean.clone()).unwrap();
+        let parent = to_vec(t.parent.clone()).unwrap();
+        #[rustfmt::skip]
+        let want_child = [0.0, 0.5, 0.5, 0.0,
+                          0.0, 0.0, 0.0, 1.0,
+                          0.0, 0.0, 0.0, 0.0,
+                          0.0, 0.0, 0.0, 0.0];
+        #[rustfmt::skip]
+        let want_parent = [0.0, 0.0, 0.0, 0.0,
+                           1.0, 0.0, 0.0, 0.0,
+                           1.0, 0.0, 0.0, 0.0,
+                           0.0, 1.0, 0.0, 0.0];
+        assert_eq!(child, want_child);
+        assert_eq!(parent, want_parent);
+        // Propagation over node-major rows moves whole node blocks: batch 2, D 1.
+        let h = Tensor::<2>::from_data(
+            TensorData::new(vec![1.0f32, 10.0, 2.0, 20.0, 3.0, 30.0, 4.0, 40.0], [8, 1]),
+            &dev,
+        );
+        let up = to_vec(propagate(&t.child_mean, h.clone(), 4, 2)).unwrap();
+        assert_eq!(up, [2.5, 25.0, 4.0, 40.0, 0.0, 0.0, 0.0, 0.0]);
+        let down = to_vec(propagate(&t.parent, h, 4, 2)).unwrap();
+        assert_eq!(down, [0.0, 0.0, 1.0, 10.0, 1.0, 10.0, 2.0, 20.0]);
+    }
+
+    #[test]
+    fn gather_index_reads_each_actuators_node_and_slot() {
+        let dev = Device::flex();
+        let t = TreeTensors::new(&graph(), &dev);
+        let batch = 2;
+        // Head output value = 100·node + 10·sample + slot, node-major rows of 3 slots.
+        let mut head = Vec::new();
+        for node in 0..4 {
+            for b in 0..batch {
+                for s in 0..3 {
+                    head.push((100 * node + 10 * b + s) as f32);
+                }
+            }
+        }
+        let flat = Tensor::<1>::from_data(TensorData::new(head, [4 * batch * 3]), &dev);
+        let got = to_vec(flat.select(0, t.gather_index(batch, &dev))).unwrap();
+        assert_eq!(
+            got,
+            [100.0, 202.0, 201.0, 300.0, 110.0, 212.0, 211.0, 310.0]
+        );
+    }
+}
