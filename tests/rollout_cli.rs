@@ -123,7 +123,7 @@ fn zero_rollout_of_a_seed_on_the_gap_task_shows_the_terrain() {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let t = read(&out);
     assert_eq!(t.backend, Backend::Rapier);
-    assert_eq!(t.geoms.iter().filter(|g| g.body.is_none()).count(), 31);
+    assert_eq!(t.geoms.iter().filter(|g| g.body.is_none()).count(), 60);
     assert_eq!(t.bodies.len(), 7);
     let f = &t.episodes[0].frames[1];
     assert_eq!(f.action.as_deref(), Some(&[0.0f32; 6][..]));

@@ -48,6 +48,10 @@ fn steps_per_second(
     })
 }
 
+/// Interleaved 1-thread / 2-thread measurements; the best of each is reported as well as the
+/// median, because other processes on a shared machine only ever slow a run down.
+const ROUNDS: usize = 5;
+
 fn main() -> Result<(), String> {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let kind: TaskKind = args.first().map_or(Ok(TaskKind::Hopper), |s| s.parse())?;
@@ -69,20 +73,21 @@ fn main() -> Result<(), String> {
         .map_or(Ok(Backend::Articulated), |s| s.parse())?;
     let model = Arc::new(mjcf::parse_file(&xml).map_err(|e| e.to_string())?);
     let (mut one, mut two) = (Vec::new(), Vec::new());
-    for _ in 0..3 {
+    for _ in 0..ROUNDS {
         one.push(steps_per_second(kind, &model, backend, n_envs, steps, 1)?);
         two.push(steps_per_second(kind, &model, backend, n_envs, steps, 2)?);
     }
-    let median = |v: &mut Vec<f64>| {
+    let stats = |v: &mut Vec<f64>| {
         v.sort_by(f64::total_cmp);
-        v[v.len() / 2]
+        (v[v.len() / 2], v[v.len() - 1])
     };
-    let (a, b) = (median(&mut one), median(&mut two));
+    let ((a, a_best), (b, b_best)) = (stats(&mut one), stats(&mut two));
     println!(
-        "task {kind}, robot {xml}, backend {backend}, {n_envs} envs × {steps} steps (median of 3)"
+        "task {kind}, robot {xml}, backend {backend}, {n_envs} envs × {steps} steps, {ROUNDS} rounds"
     );
-    println!("1 thread : {a:10.0} env steps/s");
-    println!("2 threads: {b:10.0} env steps/s");
-    println!("speed-up : {:.2}×", b / a);
+    println!("           median        best   (env steps/s)");
+    println!("1 thread : {a:8.0}    {a_best:8.0}");
+    println!("2 threads: {b:8.0}    {b_best:8.0}");
+    println!("speed-up : {:7.2}×    {:7.2}×", b / a, b_best / a_best);
     Ok(())
 }

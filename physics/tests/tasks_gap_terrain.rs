@@ -95,8 +95,26 @@ fn boxes_match_the_png_height_field_away_from_edges_and_cross_it_at_the_edges() 
 fn the_gap_asset_writes_the_same_boxes() {
     let path = repo("assets/robots/gap.xml");
     let model = mjcf::parse_file(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-    let terrain = Terrain::from_world(&model);
     let gap = GapTerrain::default();
+    let written: Vec<_> = model.geoms.iter().filter(|g| g.body == 0).collect();
+    let template = written[0].clone();
+    let built = gap.geoms(&template);
+    assert_eq!(written.len(), built.len());
+    for (w, b) in written.iter().zip(&built) {
+        assert_eq!((w.kind, &w.name), (b.kind, &b.name));
+        for k in 0..3 {
+            assert!(
+                (w.pos[k] - b.pos[k]).abs() < 1e-9 && (w.size[k] - b.size[k]).abs() < 1e-9,
+                "{}: {w:?} vs {b:?}",
+                w.name
+            );
+        }
+        assert_eq!(
+            (w.condim, w.friction, w.solimp, w.margin),
+            (b.condim, b.friction, b.solimp, b.margin)
+        );
+    }
+    let terrain = Terrain::from_world(&model);
     let mut x = -15.5;
     while x < 81.5 {
         let a = terrain.height_at(x, 0.0);

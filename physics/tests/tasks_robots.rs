@@ -259,7 +259,7 @@ fn graph_observation_rows_carry_depth_root_block_and_slots() {
 
 #[test]
 fn worlds_the_tasks_build() {
-    // Gap: every world geom of the file is replaced by the 31 terrain boxes.
+    // Gap: every world geom of the file is replaced by the 60 terrain boxes.
     let (s, _) = Setup::new(
         TaskKind::Gap,
         load("seeds/hopper/gym_hopper.xml"),
@@ -268,10 +268,10 @@ fn worlds_the_tasks_build() {
     )
     .unwrap();
     let world: Vec<_> = s.model.geoms.iter().filter(|g| g.body == 0).collect();
-    assert_eq!(world.len(), 31);
+    assert_eq!(world.len(), 60);
     assert!(world.iter().all(|g| g.kind == mjcf::GeomKind::Box));
     // Robot geoms keep their bodies.
-    assert_eq!(s.model.geoms.len(), 31 + 4);
+    assert_eq!(s.model.geoms.len(), 60 + 4);
     for (b, body) in s.model.bodies.iter().enumerate() {
         assert!(body.geoms.iter().all(|&g| s.model.geoms[g].body == b));
     }

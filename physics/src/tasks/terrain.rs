@@ -57,7 +57,9 @@ pub struct GapTerrain {
     pub floor_z: f64,
     /// Extent of the terrain along x (m) (default: [−15, 81]).
     pub x_range: [f64; 2],
-    /// Half-width of the terrain along y (m) (default: 32, as T2A's height field).
+    /// Half-width of the terrain along y (m) (default: 2; T2A's height field is 32, but the
+    /// gap task's robots are planar, their root stays at its y, and narrow boxes keep contact
+    /// detection cheap: a 64 m wide box costs the articulated backend ~10× more per step).
     pub half_width_y: f64,
 }
 
@@ -68,7 +70,7 @@ impl Default for GapTerrain {
             platform_top: 0.5,
             floor_z: -1.5,
             x_range: [-15.0, 81.0],
-            half_width_y: 32.0,
+            half_width_y: 2.0,
         }
     }
 }
@@ -126,28 +128,51 @@ impl GapTerrain {
         }
     }
 
-    /// The terrain as world geoms (floor box first, then one box per platform), with contact
-    /// parameters copied from `template`.
+    /// The low stretches (gap floors) as `[x_start, x_end]`: before the first platform, between
+    /// platforms, after the last one.
+    pub fn low_stretches(&self) -> Vec<[f64; 2]> {
+        let mut out = Vec::with_capacity(self.platforms.len() + 1);
+        let mut x = self.x_range[0];
+        for p in &self.platforms {
+            if p[0] > x {
+                out.push([x, p[0]]);
+            }
+            x = p[1];
+        }
+        if self.x_range[1] > x {
+            out.push([x, self.x_range[1]]);
+        }
+        out
+    }
+
+    /// The terrain as world geoms, with contact parameters copied from `template`: one box per
+    /// platform (from the floor level up to `platform_top`) and one thin floor box (top at
+    /// `floor_z`) per low stretch, in x order. Many small boxes rather than one long floor keep
+    /// every geom's bounding sphere small, so collision detection can skip the far ones.
     pub fn geoms(&self, template: &Geom) -> Vec<Geom> {
         let floor_half_z = 0.05;
-        let mut out = Vec::with_capacity(self.platforms.len() + 1);
-        let [x0, x1] = self.x_range;
-        out.push(world_box(
-            template,
-            "gap_floor",
-            [(x0 + x1) / 2.0, 0.0, self.floor_z - floor_half_z],
-            [(x1 - x0) / 2.0, self.half_width_y, floor_half_z],
-        ));
         let half_z = (self.platform_top - self.floor_z) / 2.0;
+        let mut pieces: Vec<(f64, Geom)> = Vec::with_capacity(2 * self.platforms.len() + 1);
         for (i, p) in self.platforms.iter().enumerate() {
-            out.push(world_box(
+            let geom = world_box(
                 template,
                 &format!("platform{i}"),
                 [(p[0] + p[1]) / 2.0, 0.0, self.floor_z + half_z],
                 [(p[1] - p[0]) / 2.0, self.half_width_y, half_z],
-            ));
+            );
+            pieces.push((p[0], geom));
         }
-        out
+        for (i, l) in self.low_stretches().iter().enumerate() {
+            let geom = world_box(
+                template,
+                &format!("gap_floor{i}"),
+                [(l[0] + l[1]) / 2.0, 0.0, self.floor_z - floor_half_z],
+                [(l[1] - l[0]) / 2.0, self.half_width_y, floor_half_z],
+            );
+            pieces.push((l[0], geom));
+        }
+        pieces.sort_by(|a, b| a.0.total_cmp(&b.0));
+        pieces.into_iter().map(|(_, g)| g).collect()
     }
 }
 
