@@ -1,6 +1,6 @@
 //! Our APTED against the `apted` crate (0.1.1, a port of the Java reference; a dev-dependency
 //! used only here, as the peer to beat) on the same inputs in the same run: the whole test
-//! vector file, and pairs of 200-node trees of several shapes. Both sides start from parsed
+//! vector file, and pairs of 200-node (six shapes) and 1000-node (two shapes) trees. Both sides start from parsed
 //! trees and index them inside the timed call (as a one-off distance would); `ours_indexed`
 //! additionally shows the cost with trees indexed once, as the diversity code uses them.
 //!
@@ -60,9 +60,8 @@ impl Mix {
     }
 }
 
-/// A 200-node tree of the named shape, labels from a..e.
-fn shaped(shape: &str, seed: u64) -> Tree<String> {
-    let n = 200;
+/// An `n`-node tree of the named shape, labels from a..e.
+fn shaped(shape: &str, n: usize, seed: u64) -> Tree<String> {
     let mut rng = Mix(seed);
     let parents: Vec<usize> = (0..n)
         .map(|i| match (shape, i) {
@@ -169,9 +168,22 @@ fn bench_vectors(c: &mut Criterion) {
 }
 
 fn bench_trees200(c: &mut Criterion) {
+    bench_shapes(
+        c,
+        200,
+        &["random", "deep", "bushy", "binary", "zigzag", "limbs"],
+        20,
+    );
+}
+
+fn bench_trees1000(c: &mut Criterion) {
+    bench_shapes(c, 1000, &["random", "zigzag"], 10);
+}
+
+fn bench_shapes(c: &mut Criterion, n: usize, shapes: &[&str], samples: usize) {
     let p = BracketStringInputParser::new();
-    for shape in ["random", "deep", "bushy", "binary", "zigzag", "limbs"] {
-        let (a, b) = (shaped(shape, 1), shaped(shape, 2));
+    for &shape in shapes {
+        let (a, b) = (shaped(shape, n, 1), shaped(shape, n, 2));
         let (pa, pb) = (
             p.from_string(&to_bracket(&a)),
             p.from_string(&to_bracket(&b)),
@@ -184,8 +196,8 @@ fn bench_trees200(c: &mut Criterion) {
             f64::from(theirs),
             "{shape}: ours {ours}, apted crate {theirs}"
         );
-        let mut group = c.benchmark_group(format!("trees200/{shape}"));
-        group.sample_size(20);
+        let mut group = c.benchmark_group(format!("trees{n}/{shape}"));
+        group.sample_size(samples);
         group.bench_function("ours", |bench| {
             bench.iter(|| black_box(ted::apted(&a, &b, &UnitCost).expect("distance")))
         });
@@ -198,5 +210,5 @@ fn bench_trees200(c: &mut Criterion) {
     }
 }
 
-criterion_group!(benches, bench_vectors, bench_trees200);
+criterion_group!(benches, bench_vectors, bench_trees200, bench_trees1000);
 criterion_main!(benches);

@@ -1,8 +1,8 @@
 //! Node labels of the kinematic tree ([`BodyLabel`], [`JointLabel`]) and how they are read
 //! from an [`mjcf::Model`].
 //!
-//! One node per body. Its *limb* is its first capsule or cylinder geom, else its first geom
-//! (the same choice as the MJCF crate's limb view): shape; length (capsule/cylinder: the
+//! One node per body. Its *limb* is the MJCF crate's limb view ([`mjcf::tree::limb`]): its
+//! first capsule or cylinder geom, else its first geom; shape; length (capsule/cylinder: the
 //! segment `2·size[1]`, caps excluded; box/ellipsoid `2·size[2]`; sphere 0); radius
 //! (`size[0]`; box/ellipsoid the larger of `size[0]`, `size[1]`); direction (from the
 //! `fromto` start to its end, i.e. the geom's −z axis; none for spheres); where it attaches
@@ -248,56 +248,35 @@ pub(crate) fn read_bodies(model: &Model) -> Result<Vec<BodyInfo>, KinematicError
 /// A limb: shape, length, radius and world direction.
 type LimbGeometry = (Shape, f64, f64, Option<[f64; 3]>);
 
-/// Shape, length, radius and world direction of body `b`'s limb.
+/// Shape, length, radius and world direction of body `b`'s limb ([`mjcf::tree::limb`]).
 fn limb(model: &Model, b: usize, world: &mjcf::Quat) -> Result<LimbGeometry, KinematicError> {
-    let body = &model.bodies[b];
-    let mut pick = None;
-    for &g in &body.geoms {
-        let geom = model.geoms.get(g).ok_or(KinematicError::BadReference {
-            body: b,
-            what: "geom",
-            index: g,
-        })?;
-        if matches!(geom.kind, GeomKind::Capsule | GeomKind::Cylinder) {
-            pick = Some(geom);
-            break;
-        }
-        if pick.is_none() {
-            pick = Some(geom);
-        }
-    }
-    let Some(g) = pick else {
+    let Some(l) = mjcf::tree::limb(model, b) else {
         return Ok((Shape::None, 0.0, 0.0, None));
     };
-    let finite = g.size.iter().chain(g.quat.iter()).all(|c| c.is_finite())
-        && g.fromto.is_none_or(|f| f.iter().all(|c| c.is_finite()));
-    if !finite {
+    if !(l.length.is_finite() && l.radius.is_finite() && l.direction.iter().all(|c| c.is_finite()))
+    {
         return Err(KinematicError::NonFinite {
             body: b,
-            what: "geom size, orientation or fromto",
+            what: "limb geometry",
         });
     }
-    let (shape, length, radius) = match g.kind {
-        GeomKind::Capsule => (Shape::Capsule, 2.0 * g.size[1], g.size[0]),
-        GeomKind::Cylinder => (Shape::Cylinder, 2.0 * g.size[1], g.size[0]),
-        GeomKind::Box => (Shape::Box, 2.0 * g.size[2], g.size[0].max(g.size[1])),
-        GeomKind::Ellipsoid => (Shape::Ellipsoid, 2.0 * g.size[2], g.size[0].max(g.size[1])),
-        GeomKind::Sphere => (Shape::Sphere, 0.0, g.size[0]),
-        GeomKind::Plane | GeomKind::HField => (Shape::Other, 0.0, 0.0),
+    let shape = match l.kind {
+        GeomKind::Capsule => Shape::Capsule,
+        GeomKind::Cylinder => Shape::Cylinder,
+        GeomKind::Box => Shape::Box,
+        GeomKind::Ellipsoid => Shape::Ellipsoid,
+        GeomKind::Sphere => Shape::Sphere,
+        GeomKind::Plane | GeomKind::HField => Shape::Other,
     };
     let direction = match shape {
         Shape::Sphere | Shape::Other | Shape::None => None,
         _ => {
-            let local = match g.fromto {
-                Some(f) => [f[3] - f[0], f[4] - f[1], f[5] - f[2]],
-                None => mjcf::math::rotate(&g.quat, &[0.0, 0.0, -1.0]),
-            };
-            let w = mjcf::math::rotate(world, &local);
+            let w = mjcf::math::rotate(world, &l.direction);
             let n = (w[0] * w[0] + w[1] * w[1] + w[2] * w[2]).sqrt();
             (n > 0.0).then(|| w.map(|c| c / n))
         }
     };
-    Ok((shape, length.max(0.0), radius.max(0.0), direction))
+    Ok((shape, l.length.max(0.0), l.radius.max(0.0), direction))
 }
 
 /// The quantized label of one joint of body `b`.
