@@ -16,6 +16,11 @@ pub struct RunningMeanStd {
 /// Added to the variance before taking the square root.
 const VAR_EPS: f64 = 1e-8;
 
+/// A feature whose variance stayed below this never varied in training (a structural feature
+/// such as an unused depth slot). It is only centred, not scaled: dividing by its ~0 std would
+/// turn any other value on another robot into ±clip, while the weights never saw it move.
+pub const CONSTANT_VAR: f64 = 1e-6;
+
 impl RunningMeanStd {
     /// Statistics for `dim` features: mean 0, variance 1, (almost) no samples.
     pub fn new(dim: usize) -> Self {
@@ -79,7 +84,13 @@ impl RunningMeanStd {
         let inv: Vec<f64> = self
             .var
             .iter()
-            .map(|v| 1.0 / (v + VAR_EPS).sqrt())
+            .map(|&v| {
+                if v < CONSTANT_VAR {
+                    1.0
+                } else {
+                    1.0 / (v + VAR_EPS).sqrt()
+                }
+            })
             .collect();
         for row in x.chunks_exact_mut(dim) {
             for ((v, m), s) in row.iter_mut().zip(&self.mean).zip(&inv) {
@@ -160,6 +171,25 @@ mod tests {
             );
             assert!((rms.var[f] - var).abs() < 1e-3, "{} vs {var}", rms.var[f]);
         }
+    }
+
+    #[test]
+    fn features_constant_in_training_are_only_centred() {
+        let mut rms = RunningMeanStd::new(2);
+        // Feature 0 varies, feature 1 is always 0 (e.g. an unused depth slot). 400 rows, so the
+        // prior (variance 1 with weight 1e-4) has faded below CONSTANT_VAR.
+        let rows: Vec<f32> = (0..400)
+            .flat_map(|i| [[1.0f32, -1.0, 3.0, -3.0][i % 4], 0.0])
+            .collect();
+        rms.update(&rows);
+        let mut x = [1.0f32, 1.0];
+        rms.normalize(&mut x, 10.0);
+        assert!((x[0] - 1.0 / 5f32.sqrt()).abs() < 1e-3, "{}", x[0]);
+        assert!(
+            (x[1] - 1.0).abs() < 1e-3,
+            "unseen value passes through centred: {}",
+            x[1]
+        );
     }
 
     #[test]
