@@ -48,6 +48,10 @@ pub struct TreeIndex {
     pub(crate) rld: Vec<usize>,
     pub(crate) left: Orientation,
     pub(crate) right: Orientation,
+    /// A postorder that visits each node's largest child first: iterating over it, at most
+    /// log₂(n) + 1 ancestors have some but not all children done (the strategy keeps a row
+    /// for each).
+    pub(crate) heavy_first_post: Vec<usize>,
     /// Number of left-relevant subforests of each subtree (Σ of its left keyroots' sizes).
     pub(crate) count_left: Vec<f64>,
     /// Number of right-relevant subforests of each subtree.
@@ -123,6 +127,41 @@ impl TreeIndex {
         left.keyroots.sort_unstable();
         right.keyroots.sort_unstable();
 
+        // postorder, largest child first: visit k of v's children is the heavy one for k = 0,
+        // then the others left to right
+        let heavy_pos: Vec<usize> = (0..n)
+            .map(|v| {
+                let kids = &children[child_start[v]..child_start[v + 1]];
+                // first among equals
+                let mut best = 0;
+                for (k, &c) in kids.iter().enumerate() {
+                    if size[c] > size[kids[best]] {
+                        best = k;
+                    }
+                }
+                best
+            })
+            .collect();
+        let mut heavy_first_post = Vec::with_capacity(n);
+        let mut stack: Vec<(usize, usize)> = vec![(0, 0)];
+        while let Some((v, next)) = stack.last_mut() {
+            let (v, k) = (*v, *next);
+            let kids = &children[child_start[v]..child_start[v + 1]];
+            if k < kids.len() {
+                *next += 1;
+                let h = heavy_pos[v];
+                let pos = match k {
+                    0 => h,
+                    _ if k - 1 < h => k - 1,
+                    _ => k,
+                };
+                stack.push((kids[pos], 0));
+            } else {
+                heavy_first_post.push(v);
+                stack.pop();
+            }
+        }
+
         // subproblem counts, children before parents (reverse preorder)
         let mut count_left = vec![0.0f64; n];
         let mut count_right = vec![0.0f64; n];
@@ -166,6 +205,7 @@ impl TreeIndex {
             rld,
             left,
             right,
+            heavy_first_post,
             count_left,
             count_right,
             count_all,
@@ -262,5 +302,10 @@ mod tests {
         // pairs a-left-of-b: (b,c) (d,e) (d,c) (e,c) = 4
         assert_eq!(ix.count_all[0], 9.0);
         assert_eq!(ix.count_all[1], 4.0);
+        // b's subtree (3 nodes) before c
+        assert_eq!(ix.heavy_first_post, vec![2, 3, 1, 4, 0]);
+        let t = parse_bracket("{r{a}{b{c}{d{e}}}}").unwrap();
+        // r: heavy child b (preorder 2); b: heavy child d (4)
+        assert_eq!(TreeIndex::new(&t).heavy_first_post, vec![5, 4, 3, 2, 1, 0]);
     }
 }

@@ -9,10 +9,11 @@
 //! Paths in G_w are symmetric. One-node subtrees cost the other subtree's size (the
 //! single-node function).
 //!
-//! Pairs are visited with v in postorder (outer) and w in postorder (inner); the per-child
-//! sums are accumulated into the parent's row (F side) or slot (G side) as soon as a child
-//! is done, and a row is freed once its node is done, so at most one row per open ancestor
-//! is alive besides the n×m result.
+//! Pairs are visited with v in postorder (outer, each node's largest child first) and w in
+//! postorder (inner); the per-child sums are accumulated into the parent's row (F side) or
+//! slot (G side) as soon as a child is done, and a row is freed (pooled) once its node is
+//! done. A row lives while its node has some but not all children done, which with the
+//! largest child first happens for at most log₂(n) + 1 nodes at a time.
 
 use crate::index::{NONE, TreeIndex};
 
@@ -127,7 +128,7 @@ pub(crate) fn compute(f: &TreeIndex, g: &TreeIndex, predicted: Option<&mut f64>)
     let budget = n as f64 * m as f64;
     let mut root_cost = 0.0;
 
-    for &v in &f.left.post_to_pre {
+    for &v in &f.heavy_first_post {
         let sv = f.size[v] as f64;
         match rows[v].take() {
             // a leaf of F: the one-node function against every G_w; its G-side sums are
