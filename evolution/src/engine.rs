@@ -247,27 +247,11 @@ impl Engine {
         for k in 0..slots {
             let (s, v) = &valid[k % valid.len()];
             let ind = Individual {
-                id: next_id,
-                generation: 0,
-                island: k % m,
-                parents: vec![],
-                operator: "seed".into(),
                 xml: v.xml.clone(),
                 xml_hash: v.hash.clone(),
                 tree: v.tree.clone(),
                 change: Some(format!("seed design {}", s.name)),
-                guidance: None,
-                critique: None,
-                stage1: None,
-                stage2: None,
-                fitness: None,
-                policy: None,
-                rejection_reason: None,
-                migrant: false,
-                stats: None,
-                cached: false,
-                timings: Timings::default(),
-                seconds: 0.0,
+                ..Individual::new(next_id, 0, k % m, vec![], "seed")
             };
             next_id += 1;
             cands.push(Candidate {
@@ -514,34 +498,22 @@ impl Engine {
                 };
                 let operator_s = t0.elapsed().as_secs_f64();
                 let mut ind = Individual {
-                    id: base_id + k as u64,
-                    generation: g,
-                    island: plan.island,
-                    parents: plan.parents.iter().map(|p| p.id).collect(),
-                    operator: op_name.clone(),
-                    xml: String::new(),
-                    xml_hash: String::new(),
-                    tree: String::new(),
-                    change: None,
                     guidance: if plan.parents.len() >= 2 {
                         None
                     } else {
                         guidance.map(|c| c.text)
                     },
-                    critique: None,
-                    stage1: None,
-                    stage2: None,
-                    fitness: None,
-                    policy: None,
-                    rejection_reason: None,
-                    migrant: false,
-                    stats: None,
-                    cached: false,
                     timings: Timings {
                         operator: operator_s,
                         ..Default::default()
                     },
-                    seconds: 0.0,
+                    ..Individual::new(
+                        base_id + k as u64,
+                        g,
+                        plan.island,
+                        plan.parents.iter().map(|p| p.id).collect(),
+                        op_name.clone(),
+                    )
                 };
                 match result {
                     Err(e) => ind.rejection_reason = Some(format!("operator failed: {e}")),

@@ -77,6 +77,40 @@ pub struct Individual {
 }
 
 impl Individual {
+    /// A candidate with identity and lineage only: no design text, scores, critique or
+    /// timings yet (the engine fills them in as the candidate is validated and evaluated).
+    pub fn new(
+        id: IndividualId,
+        generation: u32,
+        island: usize,
+        parents: Vec<IndividualId>,
+        operator: impl Into<String>,
+    ) -> Individual {
+        Individual {
+            id,
+            generation,
+            island,
+            parents,
+            operator: operator.into(),
+            xml: String::new(),
+            xml_hash: String::new(),
+            tree: String::new(),
+            change: None,
+            guidance: None,
+            critique: None,
+            stage1: None,
+            stage2: None,
+            fitness: None,
+            policy: None,
+            rejection_reason: None,
+            migrant: false,
+            stats: None,
+            cached: false,
+            timings: Timings::default(),
+            seconds: 0.0,
+        }
+    }
+
     /// Whether it passed validation and has a fitness.
     pub fn accepted(&self) -> bool {
         self.fitness.is_some() && self.rejection_reason.is_none()

@@ -109,27 +109,9 @@ mod tests {
 
     fn ind(id: u64, fitness: f64) -> Individual {
         Individual {
-            id,
-            generation: 0,
-            island: 0,
-            parents: vec![],
-            operator: "seed".into(),
-            xml: String::new(),
             xml_hash: format!("h{id}"),
-            tree: String::new(),
-            change: None,
-            guidance: None,
-            critique: None,
-            stage1: Some(fitness),
-            stage2: Some(fitness),
             fitness: Some(fitness),
-            policy: None,
-            rejection_reason: None,
-            migrant: false,
-            stats: None,
-            cached: false,
-            timings: Default::default(),
-            seconds: 0.0,
+            ..Individual::new(id, 0, 0, vec![], "seed")
         }
     }
 

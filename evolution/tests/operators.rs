@@ -19,27 +19,11 @@ use evolution::rng::{Purpose, stream};
 fn individual(id: u64, xml: &str) -> Individual {
     let m = codec::parse(xml).unwrap();
     Individual {
-        id,
-        generation: 0,
-        island: 0,
-        parents: vec![],
-        operator: "seed".into(),
         xml: codec::write(&m),
         xml_hash: codec::hash(&m),
         tree: codec::structure_tree(&m),
-        change: None,
-        guidance: None,
-        critique: None,
-        stage1: None,
-        stage2: None,
         fitness: Some(1.0),
-        policy: None,
-        rejection_reason: None,
-        migrant: false,
-        stats: None,
-        cached: false,
-        timings: Default::default(),
-        seconds: 0.0,
+        ..Individual::new(id, 0, 0, vec![], "seed")
     }
 }
 

@@ -109,27 +109,13 @@ fn a_design_the_task_cannot_run_is_rejected() {
 fn individual(xml: &str, stats: RolloutStats) -> Individual {
     let m = codec::parse(xml).unwrap();
     Individual {
-        id: 0,
-        generation: 0,
-        island: 0,
-        parents: vec![],
-        operator: "seed".into(),
         xml: codec::write(&m),
         xml_hash: codec::hash(&m),
-        tree: String::new(),
-        change: None,
-        guidance: None,
-        critique: None,
         stage1: Some(1.0),
         stage2: Some(1.0),
         fitness: Some(1.0),
-        policy: None,
-        rejection_reason: None,
-        migrant: false,
         stats: Some(stats),
-        cached: false,
-        timings: Default::default(),
-        seconds: 0.0,
+        ..Individual::new(0, 0, 0, vec![], "seed")
     }
 }
 

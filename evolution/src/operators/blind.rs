@@ -202,8 +202,7 @@ impl Mutate for BlindOperator {
         ctx: &OperatorContext<'_>,
         rng: &mut ChaCha8Rng,
     ) -> Result<Offspring, OperatorError> {
-        let model = codec::parse(&parent.xml)
-            .map_err(|e| OperatorError(format!("parent does not parse: {e}")))?;
+        let model = super::parse_parent(parent)?;
         let base = Design::from_model(&model);
         let parent_hash = codec::hash(&model);
         let plane = MotionPlane::for_task(ctx.task);

@@ -292,8 +292,7 @@ impl Mutate for BuiltinOperator {
         ctx: &OperatorContext<'_>,
         rng: &mut ChaCha8Rng,
     ) -> Result<Offspring, OperatorError> {
-        let model = codec::parse(&parent.xml)
-            .map_err(|e| OperatorError(format!("parent does not parse: {e}")))?;
+        let model = super::parse_parent(parent)?;
         let base = Design::from_model(&model);
         let parent_hash = codec::hash(&model);
         let mut last = String::from("no edit applies to this design");
@@ -342,10 +341,8 @@ impl Crossover for BuiltinOperator {
         let [a, b, ..] = parents else {
             return Err(OperatorError("crossover needs two parents".into()));
         };
-        let ma = codec::parse(&a.xml)
-            .map_err(|e| OperatorError(format!("parent {} does not parse: {e}", a.id)))?;
-        let mb = codec::parse(&b.xml)
-            .map_err(|e| OperatorError(format!("parent {} does not parse: {e}", b.id)))?;
+        let ma = super::parse_parent(a)?;
+        let mb = super::parse_parent(b)?;
         let (da, db) = (Design::from_model(&ma), Design::from_model(&mb));
         let donors = db.roots.first().map_or(0, |r| r.children.len());
         let slots = da.roots.first().map_or(0, |r| r.children.len());

@@ -71,3 +71,9 @@ pub trait Crossover: Send + Sync {
         rng: &mut ChaCha8Rng,
     ) -> Result<Offspring, OperatorError>;
 }
+
+/// Parses a parent's XML for an operator (a parent that does not parse is an operator error).
+pub fn parse_parent(parent: &Individual) -> Result<mjcf::Model, OperatorError> {
+    crate::codec::parse(&parent.xml)
+        .map_err(|e| OperatorError(format!("parent {} does not parse: {e}", parent.id)))
+}

@@ -8,7 +8,6 @@ use rand_chacha::ChaCha8Rng;
 use super::blind::add_random_node;
 use super::builtin::finish;
 use super::{Mutate, Offspring, OperatorContext, OperatorError};
-use crate::codec;
 use crate::critic::Critique;
 use crate::design::Design;
 use crate::edits::MotionPlane;
@@ -39,8 +38,7 @@ impl Mutate for RgsOperator {
         ctx: &OperatorContext<'_>,
         rng: &mut ChaCha8Rng,
     ) -> Result<Offspring, OperatorError> {
-        let model = codec::parse(&parent.xml)
-            .map_err(|e| OperatorError(format!("parent does not parse: {e}")))?;
+        let model = super::parse_parent(parent)?;
         let mut base = Design::from_model(&model);
         let plane = MotionPlane::for_task(ctx.task);
         let b = ctx.bounds;
