@@ -109,6 +109,9 @@ pub(crate) fn overlay(base: &mut Vec<Item>, own: impl IntoIterator<Item = Item>)
     }
 }
 
+/// Largest magnitude accepted for a number (so that squares and sums cannot overflow).
+pub(crate) const MAX_MAGNITUDE: f64 = 1e20;
+
 /// Tri-state `limited`-style keyword.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub(crate) enum Tri {
@@ -188,7 +191,17 @@ impl<'c, 'a> Reader<'c, 'a> {
         let mut out = Vec::new();
         for tok in it.value.split_whitespace() {
             match tok.parse::<f64>() {
-                Ok(x) if x.is_finite() => out.push(x),
+                Ok(x) if x.is_finite() && x.abs() <= MAX_MAGNITUDE => out.push(x),
+                Ok(x) if x.is_finite() => {
+                    self.error(
+                        Some(name),
+                        format!(
+                            "attribute '{name}' of <{}>: {tok} is out of range (|x| must be at most {MAX_MAGNITUDE:e})",
+                            self.tag
+                        ),
+                    );
+                    return Some(Err(()));
+                }
                 Ok(_) => {
                     self.error(
                         Some(name),

@@ -28,7 +28,7 @@ fn parse_write_parse_is_exact_and_write_is_idempotent() {
         if m2 != m {
             problems.push(format!(
                 "{name}: parse(write(m)) != m: {}",
-                first_difference(&m, &m2)
+                common::first_difference(&m, &m2)
             ));
         }
         let text2 = mjcf::write(&m2);
@@ -42,41 +42,12 @@ fn parse_write_parse_is_exact_and_write_is_idempotent() {
             Ok(r) if r == m => {}
             Ok(r) => problems.push(format!(
                 "{name}: recompile changed the model: {}",
-                first_difference(&m, &r)
+                common::first_difference(&m, &r)
             )),
             Err(e) => problems.push(format!("{name}: recompile failed: {e}")),
         }
     }
     assert!(problems.is_empty(), "{}", problems.join("\n\n"));
-}
-
-fn first_difference(a: &mjcf::Model, b: &mjcf::Model) -> String {
-    let ja = serde_json::to_value(a).unwrap();
-    let jb = serde_json::to_value(b).unwrap();
-    fn walk(path: &str, a: &serde_json::Value, b: &serde_json::Value) -> Option<String> {
-        use serde_json::Value::*;
-        match (a, b) {
-            (Object(x), Object(y)) => {
-                for (k, v) in x {
-                    if let Some(d) = walk(&format!("{path}.{k}"), v, y.get(k).unwrap_or(&Null)) {
-                        return Some(d);
-                    }
-                }
-                None
-            }
-            (Array(x), Array(y)) => {
-                if x.len() != y.len() {
-                    return Some(format!("{path}: length {} vs {}", x.len(), y.len()));
-                }
-                x.iter()
-                    .zip(y)
-                    .enumerate()
-                    .find_map(|(i, (p, q))| walk(&format!("{path}[{i}]"), p, q))
-            }
-            _ => (a != b).then(|| format!("{path}: {a} vs {b}")),
-        }
-    }
-    walk("model", &ja, &jb).unwrap_or_else(|| "(no JSON difference)".into())
 }
 
 #[test]

@@ -453,6 +453,47 @@ impl<'c, 'a> Builder<'c, 'a> {
             );
         }
         self.check_bodies();
+        self.check_finite();
+    }
+
+    /// Backstop: every compiled number is finite and within the range the loader accepts as
+    /// input (derived values such as mass / tiny volume can still overflow), so that what is
+    /// accepted can always be written and read back.
+    fn check_finite(&self) {
+        let max = crate::attrs::MAX_MAGNITUDE;
+        let fin = |xs: &[f64]| xs.iter().all(|x| x.is_finite() && x.abs() <= max);
+        let m = &self.model;
+        for (i, b) in m.bodies.iter().enumerate() {
+            let ok = fin(&b.pos)
+                && fin(&b.quat)
+                && fin(&b.ipos)
+                && fin(&b.iquat)
+                && fin(&b.inertia)
+                && fin(&[b.mass]);
+            if !ok {
+                let (pos, path) = &self.body_src[i.min(self.body_src.len() - 1)];
+                self.ctx.error(
+                    *pos,
+                    path,
+                    "the body's frame or mass properties are out of range (magnitude above 1e20)",
+                );
+            }
+        }
+        for (i, g) in m.geoms.iter().enumerate() {
+            let ok = fin(&g.size)
+                && fin(&g.pos)
+                && fin(&g.quat)
+                && fin(&[g.mass, g.density])
+                && g.fromto.is_none_or(|f| fin(&f));
+            if !ok {
+                let (pos, path) = &self.geom_src[i];
+                self.ctx.error(
+                    *pos,
+                    path,
+                    "the geom's frame, size, mass or density (mass / volume) is out of range (magnitude above 1e20)",
+                );
+            }
+        }
     }
 
     /// Checks that need the whole tree: free joints at the top level, planes in static bodies,

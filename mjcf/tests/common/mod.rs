@@ -94,3 +94,33 @@ pub fn loadable() -> Vec<PathBuf> {
         .filter(|p| expected_rejection(p).is_none())
         .collect()
 }
+
+/// The first place where two models differ (as JSON paths), for failure messages.
+pub fn first_difference(a: &mjcf::Model, b: &mjcf::Model) -> String {
+    let ja = serde_json::to_value(a).unwrap();
+    let jb = serde_json::to_value(b).unwrap();
+    fn walk(path: &str, a: &serde_json::Value, b: &serde_json::Value) -> Option<String> {
+        use serde_json::Value::*;
+        match (a, b) {
+            (Object(x), Object(y)) => {
+                for (k, v) in x {
+                    if let Some(d) = walk(&format!("{path}.{k}"), v, y.get(k).unwrap_or(&Null)) {
+                        return Some(d);
+                    }
+                }
+                None
+            }
+            (Array(x), Array(y)) => {
+                if x.len() != y.len() {
+                    return Some(format!("{path}: length {} vs {}", x.len(), y.len()));
+                }
+                x.iter()
+                    .zip(y)
+                    .enumerate()
+                    .find_map(|(i, (p, q))| walk(&format!("{path}[{i}]"), p, q))
+            }
+            _ => (a != b).then(|| format!("{path}: {a} vs {b}")),
+        }
+    }
+    walk("model", &ja, &jb).unwrap_or_else(|| "(no JSON difference)".into())
+}
