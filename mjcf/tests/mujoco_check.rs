@@ -67,7 +67,10 @@ fn mujoco_loads_originals_and_canonical_output_with_equal_quantities() {
     )
     .unwrap();
     let script = root().join("tests/mujoco/check_models.py");
+    // MuJoCo writes MUJOCO_LOG.TXT (warnings) into the working directory: keep it in the
+    // temporary directory.
     let out = Command::new(python())
+        .current_dir(&tmp)
         .arg(&script)
         .arg(&manifest_path)
         .output()
