@@ -8,7 +8,7 @@ use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
 const CONFIG: &str = r#"{
-  "task": "hopper", "seed": 5, "islands": 2, "island_size": 3, "generations": 3, "offspring": 2,
+  "task": "hopper", "seed": 5, "islands": 2, "island_size": 3, "generations": 4, "offspring": 2,
   "migration": {"interval": 2, "rate": 0.3},
   "fitness": {"pretrain_steps": 1024, "finetune_steps": 256, "episodes": 1, "horizon": 100,
               "ppo": {"num_envs": 2, "num_steps": 128, "update_epochs": 2, "num_minibatches": 2}},
@@ -128,7 +128,8 @@ fn sigkill_then_resume_gives_the_uninterrupted_run() {
         );
         std::thread::sleep(Duration::from_millis(50));
     }
-    std::thread::sleep(Duration::from_millis(700));
+    // generation 1 is checkpointed: kill while generation 2 is being evaluated
+    std::thread::sleep(Duration::from_millis(100));
     child.kill().unwrap(); // SIGKILL
     child.wait().unwrap();
     let killed_at = checkpointed_generation(&part).unwrap();
