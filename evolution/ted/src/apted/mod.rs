@@ -479,3 +479,96 @@ fn run_path<'t, V: View<'t>>(
         spfa::spfa(view, dm, v, w, leaf, scratch)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{FnCost, PerOpCost, UnitCost, parse_bracket};
+
+    #[test]
+    fn invalid_costs_are_errors_not_answers() {
+        let a = parse_bracket("{a{b}{c}}").unwrap();
+        let b = parse_bracket("{x{y}}").unwrap();
+        let neg = PerOpCost {
+            del: -1.0,
+            ins: 1.0,
+            ren: 1.0,
+        };
+        assert!(matches!(
+            apted(&a, &b, &neg),
+            Err(TedError::InvalidCost { op: "delete", .. })
+        ));
+        let inf = PerOpCost {
+            del: 1.0,
+            ins: f64::INFINITY,
+            ren: 1.0,
+        };
+        assert!(matches!(
+            apted(&a, &b, &inf),
+            Err(TedError::InvalidCost { op: "insert", .. })
+        ));
+        let nan = PerOpCost {
+            del: 1.0,
+            ins: 1.0,
+            ren: f64::NAN,
+        };
+        assert!(matches!(
+            apted(&a, &b, &nan),
+            Err(TedError::InvalidCost { op: "rename", .. })
+        ));
+        // a rename that only fails for some pairs is still caught
+        let picky = FnCost::new(
+            |_: &String| 1.0,
+            |_: &String| 1.0,
+            |x: &String, y: &String| {
+                if x == "c" && y == "y" {
+                    -0.5
+                } else {
+                    f64::from(u8::from(x != y))
+                }
+            },
+        );
+        assert!(
+            matches!(apted(&a, &b, &picky), Err(TedError::InvalidCost { op: "rename", value }) if value == -0.5)
+        );
+    }
+
+    #[test]
+    fn the_size_limit_is_an_error() {
+        let a = parse_bracket("{a{b}{c}}").unwrap();
+        let tiny = TedOptions { max_cells: 8 };
+        let (ia, ib) = (IndexedTree::new(a.clone()), IndexedTree::new(a));
+        let err = apted_indexed(&ia, &ib, &UnitCost, &tiny).unwrap_err();
+        assert!(
+            matches!(
+                err,
+                TedError::TooLarge {
+                    n: 3,
+                    m: 3,
+                    limit: 8,
+                    ..
+                }
+            ),
+            "{err}"
+        );
+        assert!(err.to_string().contains("max_cells"));
+    }
+
+    #[test]
+    fn one_node_trees() {
+        let one = parse_bracket("{a}").unwrap();
+        let many = parse_bracket("{b{a}{c{a}}}").unwrap();
+        assert_eq!(apted(&one, &one, &UnitCost).unwrap(), 0.0);
+        // keep `a` (mapped to either a), insert the other three
+        assert_eq!(apted(&one, &many, &UnitCost).unwrap(), 3.0);
+        assert_eq!(apted(&many, &one, &UnitCost).unwrap(), 3.0);
+        let (d, stats) = apted_with_stats(
+            &IndexedTree::new(one.clone()),
+            &IndexedTree::new(many),
+            &UnitCost,
+            &TedOptions::default(),
+        )
+        .unwrap();
+        assert_eq!((d, stats.spf1, stats.predicted), (3.0, 1, 0.0));
+    }
+}
