@@ -5,8 +5,10 @@
 //! simulators borrow or share (`Arc<Model>`) a model and keep their own mutable data.
 //!
 //! Conventions (MuJoCo's): quaternions are `[w, x, y, z]`; body 0 is the world body; bodies are
-//! stored in depth-first order so a parent always precedes its children; joints, geoms, sites
-//! and actuators are stored in document order; `qpos`/`qvel` addresses follow joint order.
+//! stored in depth-first order so a parent always precedes its children; joints, geoms and sites
+//! are numbered as MuJoCo numbers them (by body, in body order, then in document order within
+//! the body — which is document order unless a body's elements are interleaved with its child
+//! bodies); actuators are in document order; `qpos`/`qvel` addresses follow joint order.
 //! Sizes use MuJoCo's names: `nq`, `nv`, `nu`, `nbody`.
 
 /// A 3-vector (m, or unitless for axes).
@@ -180,6 +182,16 @@ pub enum JointKind {
 }
 
 impl JointKind {
+    /// The MJCF `type` keyword (`free`, `ball`, `slide`, `hinge`).
+    pub fn mjcf_name(self) -> &'static str {
+        match self {
+            JointKind::Free => "free",
+            JointKind::Ball => "ball",
+            JointKind::Slide => "slide",
+            JointKind::Hinge => "hinge",
+        }
+    }
+
     /// Number of position coordinates.
     pub fn nq(self) -> usize {
         match self {
@@ -213,7 +225,8 @@ pub struct Joint {
     pub axis: Vec3,
     /// Whether the range is enforced.
     pub limited: bool,
-    /// Range (rad or m), meaningful when `limited`.
+    /// Range (rad or m), meaningful when `limited`. (As in MuJoCo, the range of an unlimited
+    /// hinge is kept as written, i.e. not converted from degrees.)
     pub range: [f64; 2],
     /// `ref`: the value of qpos in the model's reference configuration (rad or m).
     pub reference: f64,
@@ -258,6 +271,22 @@ pub enum GeomKind {
     Box,
 }
 
+impl GeomKind {
+    /// The MJCF `type` keyword (`plane`, `hfield`, `sphere`, `capsule`, `ellipsoid`,
+    /// `cylinder`, `box`).
+    pub fn mjcf_name(self) -> &'static str {
+        match self {
+            GeomKind::Plane => "plane",
+            GeomKind::HField => "hfield",
+            GeomKind::Sphere => "sphere",
+            GeomKind::Capsule => "capsule",
+            GeomKind::Ellipsoid => "ellipsoid",
+            GeomKind::Cylinder => "cylinder",
+            GeomKind::Box => "box",
+        }
+    }
+}
+
 /// A geom: collision shape and (when inertia comes from geoms) a mass contributor.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Geom {
@@ -274,6 +303,10 @@ pub struct Geom {
     /// Orientation in the body frame.
     pub quat: Quat,
     /// The `fromto` this geom was written with, in the body frame, if any (kept for the writer).
+    /// The loader also fills it in for a capsule or cylinder written with `pos`/`quat` when a
+    /// segment exists that compiles back to exactly the same `pos`, `quat` and `size`, so that
+    /// the canonical writer can write `fromto`. When it is `Some`, it (with `size[0]`) is what
+    /// the writer writes and therefore what [`Model::recompile`] uses for the frame and length.
     pub fromto: Option<[f64; 6]>,
     /// Mass (kg) this geom contributes (from `mass`, or density × volume).
     pub mass: f64,
@@ -387,13 +420,17 @@ pub struct RawElement {
 /// Elements with no effect on the dynamics, kept for the canonical writer.
 #[derive(Debug, Clone, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Passthrough {
-    /// `<visual>`, `<statistic>`, `<size>` and similar top-level sections.
+    /// `<visual>`, `<statistic>`, `<size>`, `<custom>`, `<keyframe>` and similar top-level
+    /// sections; also a `compiler` and an `option` element (with a `flag` child) holding the
+    /// settings the model has no field for but the writer must keep (directories, solver
+    /// numerics, flags without effect on our dynamics).
     pub top_level: Vec<RawElement>,
     /// `<asset>` children other than height fields (textures, materials, meshes not used).
     pub assets: Vec<RawElement>,
     /// `<sensor>` children.
     pub sensors: Vec<RawElement>,
-    /// Per body index: `<camera>` and `<light>` elements, in order.
+    /// Per body index: `<camera>` and `<light>` elements, in order (default classes expanded,
+    /// camera orientations converted to `quat`).
     pub body_extras: Vec<Vec<RawElement>>,
 }
 

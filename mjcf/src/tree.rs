@@ -272,18 +272,6 @@ fn v3(v: &Vec3) -> String {
     format!("({}, {}, {})", f3(v[0]), f3(v[1]), f3(v[2]))
 }
 
-fn kind_name(k: GeomKind) -> &'static str {
-    match k {
-        GeomKind::Plane => "plane",
-        GeomKind::HField => "hfield",
-        GeomKind::Sphere => "sphere",
-        GeomKind::Capsule => "capsule",
-        GeomKind::Ellipsoid => "ellipsoid",
-        GeomKind::Cylinder => "cylinder",
-        GeomKind::Box => "box",
-    }
-}
-
 /// The structure tree: one line per body (world excluded), indented two spaces per depth, with
 /// its limb, joints and motors. This is the `{structure_tree}` of the LLM prompts, e.g.
 ///
@@ -300,10 +288,10 @@ pub fn structure_tree(model: &Model) -> String {
         let limb = match &b.limb {
             Some(l) => match l.kind {
                 GeomKind::Sphere => format!("sphere radius {}", f3(l.radius)),
-                GeomKind::Plane | GeomKind::HField => kind_name(l.kind).to_string(),
+                GeomKind::Plane | GeomKind::HField => l.kind.mjcf_name().to_string(),
                 k => format!(
                     "{} length {} radius {} dir {}",
-                    kind_name(k),
+                    k.mjcf_name(),
                     f3(l.length),
                     f3(l.radius),
                     v3(&l.direction)
@@ -325,12 +313,7 @@ pub fn structure_tree(model: &Model) -> String {
                     JointKind::Free => format!("{name} free"),
                     JointKind::Ball => format!("{name} ball"),
                     JointKind::Slide | JointKind::Hinge => {
-                        let kind = if j.kind == JointKind::Hinge {
-                            "hinge"
-                        } else {
-                            "slide"
-                        };
-                        let mut s = format!("{name} {kind} axis {}", v3(&j.axis));
+                        let mut s = format!("{name} {} axis {}", j.kind.mjcf_name(), v3(&j.axis));
                         if j.limited {
                             if j.kind == JointKind::Hinge {
                                 let _ = write!(

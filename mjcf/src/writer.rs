@@ -390,15 +390,7 @@ fn write_joint(out: &mut String, j: &Joint, depth: usize) {
     if !j.name.is_empty() {
         e.a("name", j.name.clone());
     }
-    e.a(
-        "type",
-        match j.kind {
-            JointKind::Free => "free",
-            JointKind::Ball => "ball",
-            JointKind::Slide => "slide",
-            JointKind::Hinge => "hinge",
-        },
-    );
+    e.a("type", j.kind.mjcf_name());
     let hinge_like = matches!(j.kind, JointKind::Hinge | JointKind::Slide);
     if j.kind != JointKind::Free && j.pos != [0.0; 3] {
         e.a("pos", nums(&j.pos));
@@ -449,18 +441,7 @@ fn write_geom(out: &mut String, m: &Model, g: &Geom, depth: usize) {
     if !g.name.is_empty() {
         e.a("name", g.name.clone());
     }
-    e.a(
-        "type",
-        match g.kind {
-            GeomKind::Plane => "plane",
-            GeomKind::HField => "hfield",
-            GeomKind::Sphere => "sphere",
-            GeomKind::Capsule => "capsule",
-            GeomKind::Ellipsoid => "ellipsoid",
-            GeomKind::Cylinder => "cylinder",
-            GeomKind::Box => "box",
-        },
-    );
+    e.a("type", g.kind.mjcf_name());
     let fromto = g.fromto.filter(|_| {
         matches!(
             g.kind,

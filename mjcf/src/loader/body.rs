@@ -606,7 +606,7 @@ impl<'c, 'a> Builder<'c, 'a> {
                         Some("size"),
                         format!(
                             "size[{i}] of a {} geom must be positive (got {s})",
-                            kind_name(kind)
+                            kind.mjcf_name()
                         ),
                     );
                 }
@@ -636,6 +636,14 @@ impl<'c, 'a> Builder<'c, 'a> {
                         mass = m;
                         density = m / volume;
                         inertia = geom_inertia(kind, &size, mass);
+                    } else {
+                        // MuJoCo silently drops the mass of such a geom; that is never meant.
+                        r.error(
+                            Some("mass"),
+                            format!(
+                                "the geom's volume ({volume:e} m³) is too small for its mass to be used (at least 1e-14 m³)"
+                            ),
+                        );
                     }
                 }
                 None => {
@@ -956,18 +964,6 @@ impl<'c, 'a> Builder<'c, 'a> {
                 ),
             );
         }
-    }
-}
-
-fn kind_name(k: GeomKind) -> &'static str {
-    match k {
-        GeomKind::Plane => "plane",
-        GeomKind::HField => "hfield",
-        GeomKind::Sphere => "sphere",
-        GeomKind::Capsule => "capsule",
-        GeomKind::Ellipsoid => "ellipsoid",
-        GeomKind::Cylinder => "cylinder",
-        GeomKind::Box => "box",
     }
 }
 
