@@ -21,7 +21,7 @@ use crate::sim::{Backend, SimError, SimOptions, Simulator};
 #[non_exhaustive]
 pub enum CrosscheckError {
     /// The reference file could not be read.
-    #[error("cannot read reference file {path}: {source}")]
+    #[error("cannot read reference file {path}")]
     Io {
         /// The path.
         path: String,
@@ -29,7 +29,7 @@ pub enum CrosscheckError {
         source: std::io::Error,
     },
     /// The reference file is not valid JSON in the expected layout.
-    #[error("reference file {path} is not in the reference format: {source}")]
+    #[error("reference file {path} is not in the reference format")]
     Json {
         /// The path (or a label).
         path: String,
@@ -53,7 +53,7 @@ pub enum CrosscheckError {
         message: String,
     },
     /// The simulation could not be built or became unstable.
-    #[error("simulation of `{scenario}` failed: {source}")]
+    #[error("simulation of `{scenario}` failed")]
     Sim {
         /// Scenario name.
         scenario: String,
@@ -262,7 +262,7 @@ pub struct Tolerance {
     pub qpos_first_1s: Option<f64>,
     /// max |Δqpos| over the whole run.
     pub qpos_all: Option<f64>,
-    /// Relative error of the x displacement (qpos[0]) over the run.
+    /// Relative error of the x displacement (`qpos[0]`) over the run.
     pub x_displacement_rel: Option<f64>,
     /// |Δ first-contact time| (s).
     pub first_contact: Option<f64>,
@@ -270,103 +270,85 @@ pub struct Tolerance {
     pub rest_height: Option<f64>,
 }
 
-/// The tolerance table: one row per (kind, backend). The numbers and their justification are
-/// in `docs/fidelity.md`; a row here that is looser than the target says so there.
+/// Only the model quantities are checked.
+const MODEL_ONLY: Tolerance = Tolerance {
+    model_rel: 1e-6,
+    qpos_first_1s: None,
+    qpos_all: None,
+    x_displacement_rel: None,
+    first_contact: None,
+    rest_height: None,
+};
+
+/// The tolerance table: one row per (kind, backend), the issues' targets. A scenario that a
+/// backend cannot meet gets a documented row in [`OVERRIDES`] instead of a looser target here.
 pub const TOLERANCES: &[(ScenarioKind, Backend, Tolerance)] = &[
     (
         ScenarioKind::ContactFree,
         Backend::Rapier,
         Tolerance {
-            model_rel: 1e-6,
             qpos_first_1s: Some(1e-3),
             qpos_all: Some(1e-2),
-            x_displacement_rel: None,
-            first_contact: None,
-            rest_height: None,
+            ..MODEL_ONLY
         },
     ),
     (
         ScenarioKind::Fluid,
         Backend::Rapier,
         Tolerance {
-            model_rel: 1e-6,
-            qpos_first_1s: None,
-            qpos_all: None,
             x_displacement_rel: Some(0.05),
-            first_contact: None,
-            rest_height: None,
+            ..MODEL_ONLY
         },
     ),
     (
         ScenarioKind::Drop,
         Backend::Rapier,
         Tolerance {
-            model_rel: 1e-6,
-            qpos_first_1s: None,
-            qpos_all: None,
-            x_displacement_rel: None,
             first_contact: Some(0.005),
             rest_height: Some(0.01),
+            ..MODEL_ONLY
         },
     ),
     (
         ScenarioKind::DrivenContact,
         Backend::Rapier,
         Tolerance {
-            model_rel: 1e-6,
-            qpos_first_1s: None,
-            qpos_all: None,
-            x_displacement_rel: None,
             first_contact: Some(0.005),
-            rest_height: None,
+            ..MODEL_ONLY
         },
     ),
     (
         ScenarioKind::ContactFree,
         Backend::Articulated,
         Tolerance {
-            model_rel: 1e-6,
             qpos_first_1s: Some(1e-5),
             qpos_all: Some(1e-5),
-            x_displacement_rel: None,
-            first_contact: None,
-            rest_height: None,
+            ..MODEL_ONLY
         },
     ),
     (
         ScenarioKind::Fluid,
         Backend::Articulated,
         Tolerance {
-            model_rel: 1e-6,
-            qpos_first_1s: None,
-            qpos_all: None,
             x_displacement_rel: Some(0.02),
-            first_contact: None,
-            rest_height: None,
+            ..MODEL_ONLY
         },
     ),
     (
         ScenarioKind::Drop,
         Backend::Articulated,
         Tolerance {
-            model_rel: 1e-6,
-            qpos_first_1s: None,
-            qpos_all: None,
-            x_displacement_rel: None,
             first_contact: Some(0.005),
             rest_height: Some(0.005),
+            ..MODEL_ONLY
         },
     ),
     (
         ScenarioKind::DrivenContact,
         Backend::Articulated,
         Tolerance {
-            model_rel: 1e-6,
-            qpos_first_1s: None,
-            qpos_all: None,
-            x_displacement_rel: None,
             first_contact: Some(0.005),
-            rest_height: None,
+            ..MODEL_ONLY
         },
     ),
 ];
@@ -393,14 +375,7 @@ pub fn tolerance(kind: ScenarioKind, backend: Backend) -> Tolerance {
         .iter()
         .find(|(k, b, _)| *k == kind && *b == backend)
         .map(|(_, _, t)| *t)
-        .unwrap_or(Tolerance {
-            model_rel: 1e-6,
-            qpos_first_1s: None,
-            qpos_all: None,
-            x_displacement_rel: None,
-            first_contact: None,
-            rest_height: None,
-        })
+        .unwrap_or(MODEL_ONLY)
 }
 
 /// One compared quantity against its limit.
@@ -445,7 +420,7 @@ pub struct Metrics {
     pub final_height_ref: f64,
     /// Our final height of body 1 (m).
     pub final_height_ours: f64,
-    /// MuJoCo's x displacement, qpos[0] final − initial.
+    /// MuJoCo's x displacement, `qpos[0]` final − initial.
     pub x_displacement_ref: f64,
     /// Ours.
     pub x_displacement_ours: f64,

@@ -6,6 +6,7 @@
 #![warn(missing_docs)]
 
 pub mod articulated;
+pub mod bench;
 pub mod crosscheck;
 pub mod rapier;
 pub mod sim;
