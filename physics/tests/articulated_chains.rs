@@ -5,10 +5,11 @@
 mod articulated_support;
 
 use articulated_support::{load, max_abs_diff};
+use physics::articulated::LinearAlgebra;
 
-fn check_chain(name: &str) {
+fn check_chain(name: &str, la: LinearAlgebra) {
     let r = load(name);
-    let mut sim = r.sim();
+    let mut sim = r.sim_la(la);
     let mut worst = 0.0f64;
     let mut worst_1s = 0.0f64;
     let mut worst_energy = 0.0f64;
@@ -28,7 +29,7 @@ fn check_chain(name: &str) {
         }
     });
     eprintln!(
-        "{name}: max |dq| 1 s {worst_1s:.3e}, 4 s {worst:.3e}; max |dE| {worst_energy:.3e} J; max |dxpos| {worst_xpos:.3e} m"
+        "{name} ({la:?}): max |dq| 1 s {worst_1s:.3e}, 4 s {worst:.3e}; max |dE| {worst_energy:.3e} J; max |dxpos| {worst_xpos:.3e} m"
     );
     assert!(
         worst <= 1e-5,
@@ -47,12 +48,14 @@ fn check_chain(name: &str) {
 
 #[test]
 fn chain3_swing_follows_mujoco_rk4() {
-    check_chain("a_chain3_swing");
+    check_chain("a_chain3_swing", LinearAlgebra::Dense);
+    check_chain("a_chain3_swing", LinearAlgebra::Tree);
 }
 
 #[test]
 fn chain3_torque_follows_mujoco_rk4() {
-    check_chain("b_chain3_torque");
+    check_chain("b_chain3_torque", LinearAlgebra::Dense);
+    check_chain("b_chain3_torque", LinearAlgebra::Tree);
 }
 
 #[test]
@@ -84,11 +87,13 @@ fn chains_follow_mujoco_euler() {
                 .iter()
                 .map(|v| v.as_f64().unwrap())
                 .collect();
-        let mut sim = r.sim();
-        let mut last = Vec::new();
-        r.replay(sim.as_mut(), |_, s| last = s.qpos().to_vec());
-        let err = max_abs_diff(&last, &expect);
-        eprintln!("{name} Euler: end |dq| {err:.3e}");
-        assert!(err <= 1e-9, "{name}: Euler end state off by {err:e}");
+        for la in [LinearAlgebra::Dense, LinearAlgebra::Tree] {
+            let mut sim = r.sim_la(la);
+            let mut last = Vec::new();
+            r.replay(sim.as_mut(), |_, s| last = s.qpos().to_vec());
+            let err = max_abs_diff(&last, &expect);
+            eprintln!("{name} Euler ({la:?}): end |dq| {err:.3e}");
+            assert!(err <= 1e-9, "{name}: Euler end state off by {err:e}");
+        }
     }
 }

@@ -5,6 +5,7 @@
 mod articulated_support;
 
 use articulated_support::{Reference, load, max_abs_diff};
+use physics::articulated::LinearAlgebra;
 
 struct Drop {
     first_contact: Option<usize>,
@@ -14,8 +15,8 @@ struct Drop {
     worst_energy_1s: f64,
 }
 
-fn drop(r: &Reference) -> Drop {
-    let mut sim = r.sim();
+fn drop(r: &Reference, la: LinearAlgebra) -> Drop {
+    let mut sim = r.sim_la(la);
     let mut first_contact = None;
     let mut worst_1s = 0.0f64;
     let mut worst_all = 0.0f64;
@@ -54,15 +55,21 @@ fn ref_first_contact(r: &Reference) -> usize {
 
 #[test]
 fn hopper_drop_matches_mujoco() {
+    for la in [LinearAlgebra::Dense, LinearAlgebra::Tree] {
+        hopper_drop(la);
+    }
+}
+
+fn hopper_drop(la: LinearAlgebra) {
     let r = load("c_hopper_zero");
-    let out = drop(&r);
+    let out = drop(&r, la);
     let ours = out.first_contact.expect("the hopper reaches the floor");
     let theirs = ref_first_contact(&r);
     let dt_contact = (ours as f64 - theirs as f64).abs() * r.dt;
     let z = out.final_qpos[1];
     let z_ref = r.qpos.last().unwrap()[1];
     eprintln!(
-        "hopper: first contact row {ours} vs {theirs}; resting torso z {z:.5} vs {z_ref:.5}; \
+        "hopper ({la:?}): first contact row {ours} vs {theirs}; resting torso z {z:.5} vs {z_ref:.5}; \
          max |dq| first 1 s {:.3e}, whole run {:.3e}; max |dE| first 1 s {:.3e} J; final qpos {:?} vs {:?}",
         out.worst_1s,
         out.worst_all,
@@ -75,19 +82,39 @@ fn hopper_drop_matches_mujoco() {
         (z - z_ref).abs() <= 0.005,
         "resting torso height {z} vs MuJoCo {z_ref}"
     );
+    // same soft-contact formulation: the whole 8 s trajectory follows MuJoCo pointwise. The
+    // hopper starts exactly on two joint limits (q = 0 = range max), so whether a limit row is
+    // active during the free fall is decided by 1e-16 rounding; the dense path rounds as
+    // MuJoCo does, the tree path differently (same physics, a slightly different trajectory).
+    let bound = if la == LinearAlgebra::Dense {
+        1e-5
+    } else {
+        1e-2
+    };
+    assert!(
+        out.worst_all <= bound,
+        "hopper trajectory off by {}",
+        out.worst_all
+    );
 }
 
 #[test]
 fn ant_drop_matches_mujoco() {
+    for la in [LinearAlgebra::Dense, LinearAlgebra::Tree] {
+        ant_drop(la);
+    }
+}
+
+fn ant_drop(la: LinearAlgebra) {
     let r = load("f_ant_zero");
-    let out = drop(&r);
+    let out = drop(&r, la);
     let ours = out.first_contact.expect("the ant reaches the floor");
     let theirs = ref_first_contact(&r);
     let dt_contact = (ours as f64 - theirs as f64).abs() * r.dt;
     let z = out.final_qpos[2];
     let z_ref = r.qpos.last().unwrap()[2];
     eprintln!(
-        "ant: first contact row {ours} vs {theirs}; resting torso z {z:.5} vs {z_ref:.5}; \
+        "ant ({la:?}): first contact row {ours} vs {theirs}; resting torso z {z:.5} vs {z_ref:.5}; \
          max |dq| first 1 s {:.3e}, whole run {:.3e}; max |dE| first 1 s {:.3e} J",
         out.worst_1s, out.worst_all, out.worst_energy_1s
     );
@@ -111,8 +138,14 @@ fn ant_drop_matches_mujoco() {
 
 #[test]
 fn swimmer_wave_matches_mujoco() {
+    for la in [LinearAlgebra::Dense, LinearAlgebra::Tree] {
+        swimmer_wave(la);
+    }
+}
+
+fn swimmer_wave(la: LinearAlgebra) {
     let r = load("e_swimmer_wave");
-    let mut sim = r.sim();
+    let mut sim = r.sim_la(la);
     let mut worst_1s = 0.0f64;
     let mut worst_all = 0.0f64;
     let rows_1s = (1.0 / r.dt).round() as usize;
@@ -129,7 +162,7 @@ fn swimmer_wave_matches_mujoco() {
     let dx_ref = r.qpos.last().unwrap()[0] - r.initial_qpos[0];
     let rel = (dx - dx_ref).abs() / dx_ref.abs();
     eprintln!(
-        "swimmer: dx {dx:.5} vs {dx_ref:.5} ({:.3} %); max |dq| first 1 s {worst_1s:.3e}, whole run {worst_all:.3e}",
+        "swimmer ({la:?}): dx {dx:.5} vs {dx_ref:.5} ({:.3} %); max |dq| first 1 s {worst_1s:.3e}, whole run {worst_all:.3e}",
         100.0 * rel
     );
     assert!(rel <= 0.02, "x displacement {dx} vs MuJoCo {dx_ref}");

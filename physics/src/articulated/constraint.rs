@@ -45,6 +45,16 @@ pub struct Rows {
     pub jnnz: Vec<usize>,
     /// First DoF of a row whose DoFs are contiguous (a chain), [`NONE`] otherwise.
     pub jbase: Vec<usize>,
+    /// Body-level Jacobian of contact rows: up to two (weld body, spatial direction) sides,
+    /// `Jᵢ q̇ = Σ cᵢ · V_body` ([`NONE`] for an unused side).
+    pub side_body: Vec<[usize; 2]>,
+    pub side_c: Vec<[V6; 2]>,
+    /// Whether contact rows also carry explicit sparse Jacobians (the dense path); joint
+    /// rows always do.
+    pub explicit: bool,
+    /// Whether some row couples two moving bodies or several DoFs of a ball joint (then the
+    /// explicit, dense path is used).
+    pub coupled: bool,
     pub jind: Vec<usize>,
     pub jval: Vec<f64>,
     pub pos: Vec<f64>,
@@ -73,6 +83,10 @@ impl Rows {
             jadr: Vec::with_capacity(rows),
             jnnz: Vec::with_capacity(rows),
             jbase: Vec::with_capacity(rows),
+            side_body: Vec::with_capacity(rows),
+            side_c: Vec::with_capacity(rows),
+            explicit: true,
+            coupled: false,
             jind: Vec::with_capacity(rows * nv.max(1)),
             jval: Vec::with_capacity(rows * nv.max(1)),
             pos: v(),
@@ -98,6 +112,8 @@ impl Rows {
         self.jadr.clear();
         self.jnnz.clear();
         self.jbase.clear();
+        self.side_body.clear();
+        self.side_c.clear();
         self.jind.clear();
         self.jval.clear();
         self.pos.clear();
@@ -118,6 +134,8 @@ impl Rows {
     ) {
         self.kind.push(kind);
         self.id.push(id);
+        self.side_body.push([NONE; 2]);
+        self.side_c.push([[0.0; 6]; 2]);
         self.jadr.push(self.jind.len());
         self.jnnz.push(0);
         self.pos.push(pos);
@@ -172,6 +190,46 @@ impl Rows {
                 for (x, &j) in val.iter().zip(&self.jind[a..a + nz]) {
                     res[j] += x * fi;
                 }
+            }
+        }
+    }
+
+    /// `res = J · x` given the body motions `body_v = J_b x` (tree path: contact rows through
+    /// their sides, joint rows through their explicit entries).
+    pub fn mul_j_tree(&self, body_v: &[V6], x: &[f64], res: &mut [f64]) {
+        for i in 0..self.n {
+            let mut s = 0.0;
+            let sb = &self.side_body[i];
+            for k in 0..2 {
+                if sb[k] != NONE {
+                    s += dot6(&self.side_c[i][k], &body_v[sb[k]]);
+                }
+            }
+            let a = self.jadr[i];
+            for k in a..a + self.jnnz[i] {
+                s += self.jval[k] * x[self.jind[k]];
+            }
+            res[i] = s;
+        }
+    }
+
+    /// Tree path of `Jᵀ f`: adds the row forces of contact rows to the body forces
+    /// `body_f` and those of joint rows to `qfrc`.
+    pub fn scatter_jt_tree(&self, f: &[f64], body_f: &mut [V6], qfrc: &mut [f64]) {
+        for i in 0..self.n {
+            let fi = f[i];
+            if fi == 0.0 {
+                continue;
+            }
+            let sb = &self.side_body[i];
+            for k in 0..2 {
+                if sb[k] != NONE {
+                    add_to_scl6(&mut body_f[sb[k]], &self.side_c[i][k], fi);
+                }
+            }
+            let a = self.jadr[i];
+            for k in a..a + self.jnnz[i] {
+                qfrc[self.jind[k]] += self.jval[k] * fi;
             }
         }
     }
@@ -390,8 +448,15 @@ pub fn make_rows(
     contacts: &mut [ContactPoint],
     rows: &mut Rows,
     scratch: &mut JacScratch,
+    tree_allowed: bool,
 ) {
     rows.clear();
+    // rows that couple two moving bodies (self-collision, robot–robot) or ball DoFs
+    rows.coupled = contacts.iter().any(|c| {
+        !c.exclude
+            && lay.body_weld[lay.geoms[c.geom[0]].body] != 0
+            && lay.body_weld[lay.geoms[c.geom[1]].body] != 0
+    });
     rows.imp.clear();
     rows.r.clear();
     rows.k.clear();
@@ -452,6 +517,7 @@ pub fn make_rows(
                     let angle = normalize3(&mut axis);
                     let dist = jt.range[0].max(jt.range[1]) - angle;
                     if dist < jt.margin {
+                        rows.coupled = true;
                         let start = rows.n;
                         rows.begin_row(RowKind::Limit, j, dist, jt.margin, 0.0, invw.dof[jt.dadr]);
                         for k in 0..3 {
@@ -464,47 +530,68 @@ pub fn make_rows(
             }
         }
     }
-    // contacts
+    // contacts: body-level Jacobians (and explicit ones on the dense path)
+    rows.explicit = !tree_allowed || rows.coupled;
+    let explicit = rows.explicit;
     for (ci, con) in contacts.iter_mut().enumerate() {
         con.efc_adr = usize::MAX;
         if con.exclude {
             continue;
         }
-        let b1 = lay.geoms[con.geom[0]].body;
-        let b2 = lay.geoms[con.geom[1]].body;
-        contact_chain(lay, b1, b2, scratch);
-        if scratch.chain.is_empty() {
+        let bodies = [lay.geoms[con.geom[0]].body, lay.geoms[con.geom[1]].body];
+        let welds = [lay.body_weld[bodies[0]], lay.body_weld[bodies[1]]];
+        if welds[0] == 0 && welds[1] == 0 {
             continue;
         }
         let dim = con.dim;
-        // per DoF: [n, t1, t2, rn, rt1, rt2] Jacobian rows in the contact frame
-        scratch.rows.clear();
-        for &(dof, sgn) in &scratch.chain {
-            let c = &d.cdof[dof];
-            let ang = [c[0], c[1], c[2]];
-            let r = sub3(con.pos, d.subtree_com[lay.body_root[lay.dof_body[dof]]]);
-            let lin = add3([c[3], c[4], c[5]], cross3(ang, r));
-            let f = &con.frame;
-            let mut e = [
-                sgn * dot3(f[0], lin),
-                sgn * dot3(f[1], lin),
-                sgn * dot3(f[2], lin),
-                0.0,
-                0.0,
-                0.0,
-            ];
-            if dim > 3 {
-                e[3] = sgn * dot3(f[0], ang);
-                e[4] = sgn * dot3(f[1], ang);
-                e[5] = sgn * dot3(f[2], ang);
+        // per side: spatial directions of [n, t1, t2] (translation) and [n, t1, t2] (rotation)
+        let mut cs = [[[0.0; 6]; 6]; 2];
+        for k in 0..2 {
+            if welds[k] == 0 {
+                continue;
             }
-            scratch.rows.push(e);
+            let sgn = if k == 0 { -1.0 } else { 1.0 };
+            let r = sub3(con.pos, d.subtree_com[lay.body_root[bodies[k]]]);
+            for (row, f) in con.frame.iter().enumerate() {
+                let m = cross3(r, *f);
+                cs[k][row] = [
+                    sgn * m[0],
+                    sgn * m[1],
+                    sgn * m[2],
+                    sgn * f[0],
+                    sgn * f[1],
+                    sgn * f[2],
+                ];
+                cs[k][3 + row] = [sgn * f[0], sgn * f[1], sgn * f[2], 0.0, 0.0, 0.0];
+            }
+        }
+        if explicit {
+            contact_chain(lay, bodies[0], bodies[1], scratch);
+            scratch.rows.clear();
+            for &(dof, sgn) in &scratch.chain {
+                let side = if sgn < 0.0 { 0 } else { 1 };
+                let sj = &d.cdof[dof];
+                let mut e = [0.0; 6];
+                for (row, v) in e.iter_mut().enumerate().take(if dim > 3 { 6 } else { 3 }) {
+                    *v = dot6(&cs[side][row], sj);
+                }
+                scratch.rows.push(e);
+            }
         }
         let wb = |b: usize| invw.body[b];
-        let tran = wb(b1)[0] + wb(b2)[0];
-        let rot = wb(b1)[1] + wb(b2)[1];
+        let tran = wb(bodies[0])[0] + wb(bodies[1])[0];
+        let rot = wb(bodies[0])[1] + wb(bodies[1])[1];
         con.efc_adr = rows.n;
         let start = rows.n;
+        let set_sides = |rows: &mut Rows, c: &dyn Fn(usize) -> V6| {
+            let last = rows.n - 1;
+            for k in 0..2 {
+                if welds[k] != 0 {
+                    rows.side_body[last][k] = welds[k];
+                    rows.side_c[last][k] = c(k);
+                }
+            }
+        };
         if dim == 1 {
             rows.begin_row(
                 RowKind::Frictionless,
@@ -514,9 +601,12 @@ pub fn make_rows(
                 0.0,
                 tran,
             );
-            for (k, &(dof, _)) in scratch.chain.iter().enumerate() {
-                let v = scratch.rows[k][0];
-                rows.push_entry(dof, v);
+            set_sides(rows, &|k| cs[k][0]);
+            if explicit {
+                for (k, &(dof, _)) in scratch.chain.iter().enumerate() {
+                    let v = scratch.rows[k][0];
+                    rows.push_entry(dof, v);
+                }
             }
             set_impedance(lay, rows, start, start + 1, con.solref, con.solimp, false);
         } else {
@@ -525,9 +615,16 @@ pub fn make_rows(
                 let dj = tran + mu * mu * if kdim - 1 < 2 { tran } else { rot };
                 for sgn in [1.0, -1.0] {
                     rows.begin_row(RowKind::Pyramidal, ci, con.dist, con.includemargin, 0.0, dj);
-                    for (k, &(dof, _)) in scratch.chain.iter().enumerate() {
-                        let e = &scratch.rows[k];
-                        rows.push_entry(dof, e[0] + sgn * mu * e[kdim]);
+                    set_sides(rows, &|k| {
+                        let mut c = cs[k][0];
+                        add_to_scl6(&mut c, &cs[k][kdim], sgn * mu);
+                        c
+                    });
+                    if explicit {
+                        for (k, &(dof, _)) in scratch.chain.iter().enumerate() {
+                            let e = &scratch.rows[k];
+                            rows.push_entry(dof, e[0] + sgn * mu * e[kdim]);
+                        }
                     }
                 }
             }
@@ -551,12 +648,17 @@ pub fn make_rows(
     }
 }
 
-/// Row velocities and reference accelerations (needs `d.qvel`).
-pub fn reference(rows: &mut Rows, qvel: &[f64]) {
+/// Row velocities and reference accelerations (needs `d.qvel` and, on the tree path, the
+/// body velocities `d.cvel`).
+pub fn reference(rows: &mut Rows, qvel: &[f64], cvel: &[V6]) {
     rows.vel.resize(rows.n, 0.0);
     rows.aref.resize(rows.n, 0.0);
     let mut vel = std::mem::take(&mut rows.vel);
-    rows.mul_j(qvel, &mut vel);
+    if rows.explicit {
+        rows.mul_j(qvel, &mut vel);
+    } else {
+        rows.mul_j_tree(cvel, qvel, &mut vel);
+    }
     rows.vel = vel;
     for i in 0..rows.n {
         rows.aref[i] =

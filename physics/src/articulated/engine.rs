@@ -19,12 +19,30 @@ use super::integrator::{RK4_A, RK4_B, integrate_pos};
 use super::kinematics;
 use super::layout::{Layout, NONE};
 use super::mass_matrix;
-use super::solver::Solver;
+use super::solver::{DenseBufs, DenseLa, Solver, TreeBufs, TreeLa};
 use super::spatial::*;
+use super::tree::Tree;
 use crate::sim::{Backend, Contact, Energy, SimError, SimOptions, Simulator};
 
 /// Rows reserved up front beyond which buffers may grow (a new high-water mark only).
 const ROW_RESERVE_CAP: usize = 4096;
+
+/// Models with more DoFs than this use the O(n) tree linear algebra by default (below it the
+/// dense path is faster).
+pub const TREE_MIN_NV: usize = 16;
+
+/// Which linear algebra the dynamics and the constraint solver use. Both give the same
+/// results up to rounding; they differ in cost.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum LinearAlgebra {
+    /// Tree path above [`TREE_MIN_NV`] DoFs, dense below (default).
+    Auto,
+    /// CRB mass matrix with sparse `LᵀDL`, dense Newton matrix with Cholesky (O(nv³) solver).
+    Dense,
+    /// Articulated-body recursions, O(n) everywhere; evaluations with rows that couple two
+    /// moving bodies (self-collision) or the DoFs of a ball joint fall back to dense.
+    Tree,
+}
 
 /// The articulated-body simulation of one model.
 pub struct ArticulatedSim {
@@ -36,6 +54,16 @@ pub struct ArticulatedSim {
     rows: Rows,
     jac: JacScratch,
     solver: Solver,
+    tree: Tree,
+    dense_bufs: DenseBufs,
+    tree_bufs: TreeBufs,
+    /// The requested linear algebra.
+    la: LinearAlgebra,
+    /// Whether the current evaluation uses the tree path.
+    tree_mode: bool,
+    /// Whether `tree` holds the factorisation of `M` itself (the solver and the damped Euler
+    /// update overwrite it).
+    tree_smooth_ok: bool,
     invw: InvWeights,
     options: SimOptions,
     /// Whether `d.qacc` etc. are valid for the current state and `d.ctrl`.
@@ -87,6 +115,12 @@ impl ArticulatedSim {
             rows: Rows::with_capacity(reserve, nv),
             jac: JacScratch::new(nv),
             solver,
+            tree: Tree::new(&lay),
+            dense_bufs: DenseBufs::new(nv),
+            tree_bufs: TreeBufs::new(&lay),
+            la: LinearAlgebra::Auto,
+            tree_mode: false,
+            tree_smooth_ok: false,
             invw,
             options: options.clone(),
             acc_valid: false,
@@ -128,19 +162,21 @@ impl ArticulatedSim {
         )
     }
 
-    /// Position stage: kinematics, mass matrix and factor, collisions, constraint rows.
+    fn tree_allowed(&self) -> bool {
+        match self.la {
+            LinearAlgebra::Auto => self.lay.nv > TREE_MIN_NV,
+            LinearAlgebra::Dense => false,
+            LinearAlgebra::Tree => true,
+        }
+    }
+
+    /// Position stage: kinematics, collisions, constraint rows, mass matrix (dense path) or
+    /// articulated inertias (tree path).
     fn forward_pos(&mut self) -> Result<(), SimError> {
+        let tree_allowed = self.tree_allowed();
         let (lay, d) = (&self.lay, &mut self.d);
         kinematics::kinematics(lay, d);
         kinematics::com_pos(lay, d);
-        mass_matrix::crb(lay, d);
-        d.qld.copy_from_slice(&d.qm);
-        if !mass_matrix::factor(lay, &mut d.qld, &mut d.qld_diag_inv) {
-            return Err(non_finite(
-                d.time,
-                "mass matrix (not positive definite)".into(),
-            ));
-        }
         if !self.pairs.pairs.is_empty() {
             let scene = Scene {
                 geoms: &lay.geoms,
@@ -160,7 +196,24 @@ impl ArticulatedSim {
             &mut self.contacts,
             &mut self.rows,
             &mut self.jac,
+            tree_allowed,
         );
+        self.tree_mode = !self.rows.explicit;
+        let ok = if self.tree_mode {
+            self.tree.set_inertia(lay, d);
+            self.tree_smooth_ok = self.tree.factor(lay, d, None, &lay.dof_armature);
+            self.tree_smooth_ok
+        } else {
+            mass_matrix::crb(lay, d);
+            d.qld.copy_from_slice(&d.qm);
+            mass_matrix::factor(lay, &mut d.qld, &mut d.qld_diag_inv)
+        };
+        if !ok {
+            return Err(non_finite(
+                d.time,
+                "mass matrix (not positive definite)".into(),
+            ));
+        }
         Ok(())
     }
 
@@ -169,7 +222,7 @@ impl ArticulatedSim {
         let (lay, d) = (&self.lay, &mut self.d);
         kinematics::com_vel(lay, d);
         forces::passive(lay, d);
-        constraint::reference(&mut self.rows, &d.qvel);
+        constraint::reference(&mut self.rows, &d.qvel, &d.cvel);
         forces::rne_bias(lay, d);
     }
 
@@ -180,15 +233,43 @@ impl ArticulatedSim {
         for i in 0..lay.nv {
             d.qfrc_smooth[i] = d.qfrc_passive[i] - d.qfrc_bias[i] + d.qfrc_actuator[i];
         }
-        d.qacc_smooth.copy_from_slice(&d.qfrc_smooth);
-        mass_matrix::solve(lay, &d.qld, &d.qld_diag_inv, &mut d.qacc_smooth);
+        if self.tree_mode {
+            if !self.tree_smooth_ok {
+                self.tree_smooth_ok = self.tree.factor(lay, d, None, &lay.dof_armature);
+                if !self.tree_smooth_ok {
+                    return Err(non_finite(
+                        d.time,
+                        "mass matrix (not positive definite)".into(),
+                    ));
+                }
+            }
+            let mut out = std::mem::take(&mut d.qacc_smooth);
+            self.tree.solve(lay, d, &d.qfrc_smooth, &mut out);
+            d.qacc_smooth = out;
+        } else {
+            d.qacc_smooth.copy_from_slice(&d.qfrc_smooth);
+            mass_matrix::solve(lay, &d.qld, &d.qld_diag_inv, &mut d.qacc_smooth);
+        }
         if self.rows.n == 0 {
             d.qacc.copy_from_slice(&d.qacc_smooth);
             d.qfrc_constraint.fill(0.0);
             self.rows.force.clear();
-        } else if !self.solver.solve(lay, d, &mut self.rows) {
-            d.qacc_warmstart.fill(0.0);
-            return Err(non_finite(d.time, "constraint solution".into()));
+        } else {
+            let (it, tol) = (lay.iterations, lay.tolerance);
+            let ok = if self.tree_mode {
+                self.tree_smooth_ok = false;
+                let mut la = TreeLa::new(lay, d, &mut self.tree, &mut self.tree_bufs);
+                self.solver.solve(&mut la, d, &mut self.rows, it, tol)
+            } else {
+                let mut la = DenseLa::new(lay, &d.qm, &mut self.dense_bufs);
+                self.solver.solve(&mut la, d, &mut self.rows, it, tol)
+            };
+            if !ok {
+                d.qacc_warmstart.fill(0.0);
+                return Err(non_finite(d.time, "constraint solution".into()));
+            }
+            d.qacc.copy_from_slice(&self.solver.x);
+            d.qfrc_constraint.copy_from_slice(&self.solver.qfrc);
         }
         d.qacc_warmstart.copy_from_slice(&d.qacc);
         if let Some(i) = d.qacc.iter().position(|v| !v.is_finite()) {
@@ -224,7 +305,7 @@ impl ArticulatedSim {
         r?;
         self.energy = Energy {
             potential: forces::potential_energy(&self.lay, &self.d),
-            kinetic: forces::kinetic_energy(&self.lay, &mut self.d),
+            kinetic: self.kinetic_energy(),
         };
         self.public_contacts.clear();
         for c in &self.contacts {
@@ -281,20 +362,37 @@ impl ArticulatedSim {
         let h = lay.timestep;
         let mut acc = std::mem::take(&mut d.scratch_nv2);
         if lay.any_damping {
-            d.qh.copy_from_slice(&d.qm);
-            for i in 0..lay.nv {
-                let diag = lay.m_rowadr[i] + lay.m_rownnz[i] - 1;
-                d.qh[diag] += h * lay.dof_damping[i];
-            }
-            let mut qh = std::mem::take(&mut d.qh);
-            let ok = mass_matrix::factor(lay, &mut qh, &mut d.qh_diag_inv);
             for i in 0..lay.nv {
                 acc[i] = d.qfrc_smooth[i] + d.qfrc_constraint[i];
             }
-            if ok {
-                mass_matrix::solve(lay, &qh, &d.qh_diag_inv, &mut acc);
-            }
-            d.qh = qh;
+            let ok = if self.tree_mode {
+                // (M + h·diag(damping)) by the tree recursion
+                for i in 0..lay.nv {
+                    d.scratch_nv[i] = lay.dof_armature[i] + h * lay.dof_damping[i];
+                }
+                self.tree_smooth_ok = false;
+                let ok = self.tree.factor(lay, d, None, &d.scratch_nv);
+                if ok {
+                    let mut out = std::mem::take(&mut d.scratch_nv);
+                    self.tree.solve(lay, d, &acc, &mut out);
+                    acc.copy_from_slice(&out);
+                    d.scratch_nv = out;
+                }
+                ok
+            } else {
+                d.qh.copy_from_slice(&d.qm);
+                for i in 0..lay.nv {
+                    let diag = lay.m_rowadr[i] + lay.m_rownnz[i] - 1;
+                    d.qh[diag] += h * lay.dof_damping[i];
+                }
+                let mut qh = std::mem::take(&mut d.qh);
+                let ok = mass_matrix::factor(lay, &mut qh, &mut d.qh_diag_inv);
+                if ok {
+                    mass_matrix::solve(lay, &qh, &d.qh_diag_inv, &mut acc);
+                }
+                d.qh = qh;
+                ok
+            };
             if !ok {
                 d.scratch_nv2 = acc;
                 return Err(non_finite(d.time, "damped mass matrix".into()));
@@ -372,10 +470,37 @@ impl ArticulatedSim {
     }
 
     /// Joint-space mass matrix at the current state (dense, row-major, nv × nv).
-    pub fn mass_matrix_dense(&self) -> Vec<f64> {
+    pub fn mass_matrix_dense(&mut self) -> Vec<f64> {
+        mass_matrix::crb(&self.lay, &mut self.d);
         let mut m = vec![0.0; self.lay.nv * self.lay.nv];
         mass_matrix::to_dense(&self.lay, &self.d.qm, &mut m);
         m
+    }
+
+    /// Chooses the linear algebra (default [`LinearAlgebra::Auto`]) and re-evaluates the
+    /// current state with it.
+    pub fn set_linear_algebra(&mut self, la: LinearAlgebra) -> Result<(), SimError> {
+        self.la = la;
+        self.refresh()
+    }
+
+    /// Whether the last evaluation used the tree path.
+    pub fn uses_tree(&self) -> bool {
+        self.tree_mode
+    }
+
+    /// Kinetic energy `½ q̇ᵀ M q̇` of the current evaluation.
+    fn kinetic_energy(&mut self) -> f64 {
+        let (lay, d) = (&self.lay, &mut self.d);
+        let mut mv = std::mem::take(&mut d.scratch_nv);
+        if self.tree_mode {
+            self.tree.mul_m(lay, d, &d.qvel, &mut mv);
+        } else {
+            mass_matrix::mul_m(lay, &d.qm, &d.qvel, &mut mv);
+        }
+        let e = 0.5 * mv.iter().zip(&d.qvel).map(|(a, b)| a * b).sum::<f64>();
+        d.scratch_nv = mv;
+        e
     }
 
     /// Newton iterations of the last constraint solve.
@@ -578,5 +703,122 @@ impl Simulator for ArticulatedSim {
 
     fn actuator_force(&self) -> &[f64] {
         &self.d.actuator_force
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::articulated::solver::LinearAlgebra as _;
+
+    fn model(name: &str) -> (mjcf::Model, serde_json::Value) {
+        let path = format!(
+            "{}/../tests/data/reference/{name}.json",
+            env!("CARGO_MANIFEST_DIR")
+        );
+        let json: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
+        (
+            mjcf::parse_str(json["xml"].as_str().unwrap(), ".", name).unwrap(),
+            json,
+        )
+    }
+
+    /// On a state with contacts, the body-level Jacobian products equal the explicit ones.
+    #[test]
+    fn body_level_jacobians_match_explicit_rows() {
+        for (name, row) in [("c_hopper_zero", 60usize), ("f_ant_zero", 400)] {
+            let (m, json) = model(name);
+            let mut sim = ArticulatedSim::new(Arc::new(m), &SimOptions::default()).unwrap();
+            let q: Vec<f64> = json["qpos"][row]
+                .as_array()
+                .unwrap()
+                .iter()
+                .map(|v| v.as_f64().unwrap())
+                .collect();
+            let v: Vec<f64> = json["qvel"][row]
+                .as_array()
+                .unwrap()
+                .iter()
+                .map(|v| v.as_f64().unwrap())
+                .collect();
+            sim.set_linear_algebra(LinearAlgebra::Dense).unwrap();
+            sim.set_state(&q, &v).unwrap();
+            assert!(
+                sim.rows.n > 0 && sim.rows.explicit,
+                "{name}: rows {}",
+                sim.rows.n
+            );
+            let nv = sim.lay.nv;
+            let x: Vec<f64> = (0..nv).map(|k| ((k as f64) * 1.3 + 0.2).sin()).collect();
+            let mut j1 = vec![0.0; sim.rows.n];
+            sim.rows.mul_j(&x, &mut j1);
+            let mut tree = Tree::new(&sim.lay);
+            tree.motion(&sim.lay, &sim.d, &x);
+            let mut j2 = vec![0.0; sim.rows.n];
+            // contact rows through their sides only (explicit entries would double count)
+            let mut rows = sim.rows.clone();
+            for i in 0..rows.n {
+                if rows.side_body[i] != [NONE; 2] {
+                    rows.jnnz[i] = 0;
+                }
+            }
+            rows.mul_j_tree(&tree.body6, &x, &mut j2);
+            for i in 0..rows.n {
+                assert!(
+                    (j1[i] - j2[i]).abs() < 1e-10,
+                    "{name} row {i} ({:?}): {} vs {}",
+                    rows.kind[i],
+                    j1[i],
+                    j2[i]
+                );
+            }
+            // transposes
+            let f: Vec<f64> = (0..rows.n)
+                .map(|k| ((k as f64) * 0.7 + 0.1).cos())
+                .collect();
+            let mut t1 = vec![0.0; nv];
+            sim.rows.mul_jt(&f, &mut t1);
+            let mut t2 = vec![0.0; nv];
+            let mut tb = TreeBufs::new(&sim.lay);
+            tree.set_inertia(&sim.lay, &sim.d);
+            {
+                let mut la = TreeLa::new(&sim.lay, &sim.d, &mut tree, &mut tb);
+                la.mul_jt(&rows, &f, &mut t2);
+            }
+            for k in 0..nv {
+                assert!(
+                    (t1[k] - t2[k]).abs() < 1e-10,
+                    "{name} Jᵀf dof {k}: {} vs {}",
+                    t1[k],
+                    t2[k]
+                );
+            }
+            // Newton matrix solves with every row quadratic
+            let quad = vec![true; rows.n];
+            let prev = vec![false; rows.n];
+            mass_matrix::crb(&sim.lay, &mut sim.d);
+            let mut db = DenseBufs::new(nv);
+            let mut p1 = vec![0.0; nv];
+            {
+                let mut la = DenseLa::new(&sim.lay, &sim.d.qm, &mut db);
+                assert!(la.factor_newton(&sim.rows, &quad, &prev, true));
+                la.solve_newton(&x, &mut p1);
+            }
+            let mut p2 = vec![0.0; nv];
+            {
+                let mut la = TreeLa::new(&sim.lay, &sim.d, &mut tree, &mut tb);
+                assert!(la.factor_newton(&rows, &quad, &prev, true));
+                la.solve_newton(&x, &mut p2);
+            }
+            for k in 0..nv {
+                assert!(
+                    (p1[k] - p2[k]).abs() < 1e-8 * (1.0 + p1[k].abs()),
+                    "{name} Newton dof {k}: {} vs {}",
+                    p1[k],
+                    p2[k]
+                );
+            }
+        }
     }
 }

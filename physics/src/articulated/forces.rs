@@ -8,7 +8,6 @@ use mjcf::JointKind;
 use super::data::Data;
 use super::fluid;
 use super::layout::{JointInfo, Layout, NONE};
-use super::mass_matrix;
 use super::spatial::*;
 
 /// `d.qfrc_bias = C(q, q̇) + g(q)` by RNE without acceleration (needs [`super::kinematics`]
@@ -184,14 +183,5 @@ pub fn potential_energy(lay: &Layout, d: &Data) -> f64 {
             }
         }
     }
-    e
-}
-
-/// Kinetic energy `½ q̇ᵀ M q̇` (armature included; needs the mass matrix).
-pub fn kinetic_energy(lay: &Layout, d: &mut Data) -> f64 {
-    let mut mv = std::mem::take(&mut d.scratch_nv);
-    mass_matrix::mul_m(lay, &d.qm, &d.qvel, &mut mv);
-    let e = 0.5 * mv.iter().zip(&d.qvel).map(|(a, b)| a * b).sum::<f64>();
-    d.scratch_nv = mv;
     e
 }

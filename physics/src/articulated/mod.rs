@@ -27,12 +27,13 @@ mod layout;
 mod mass_matrix;
 mod solver;
 mod spatial;
+mod tree;
 
 use std::sync::Arc;
 
 use mjcf::Model;
 
-pub use engine::ArticulatedSim;
+pub use engine::{ArticulatedSim, LinearAlgebra, TREE_MIN_NV};
 
 use crate::sim::{SimError, SimOptions, Simulator};
 

@@ -6,29 +6,223 @@
 //! inequality row with `r < 0` (0 otherwise), and the Huber function with threshold
 //! `Rᵢ·floss` for a dry-friction row (`Dᵢ = 1/Rᵢ`). Its unique minimiser equals the solution
 //! of the dual (the regularised LCP on `J M⁻¹ Jᵀ + R`), so the forces are those of MuJoCo's
-//! solvers up to the tolerance. Each iteration solves `(M + Jₐᵀ D Jₐ) p = −∇` (dense Cholesky
-//! over the quadratic rows) and minimises exactly along `p` (safeguarded Newton on the 1-D
-//! piecewise quadratic). Warm start: the better of last step's acceleration and `a₀`.
-//! Convergence: MuJoCo's scaled gradient norm or cost improvement below `tolerance`.
+//! solvers up to the tolerance. Each iteration solves `(M + Jₐᵀ D Jₐ) p = −∇` over the rows in
+//! their quadratic zone and minimises exactly along `p` (safeguarded Newton on the 1-D
+//! piecewise quadratic). Warm start: the better of the last solution and `a₀`. Convergence:
+//! MuJoCo's scaled gradient norm or cost improvement below `tolerance`.
+//!
+//! The linear algebra is abstract ([`LinearAlgebra`]): [`DenseLa`] forms `M + Jₐᵀ D Jₐ`
+//! densely and factorises it by Cholesky (fastest for small trees), [`TreeLa`] never forms it
+//! and factorises it by the articulated-body recursion of [`super::tree`] with the contact
+//! rows folded into body inertias (O(n) per iteration).
 
 use super::constraint::{RowKind, Rows, dot};
 use super::data::Data;
-use super::layout::Layout;
+use super::layout::{Layout, NONE};
 use super::mass_matrix;
+use super::tree::{M6, Tree, m6_add_outer};
+
+/// The operations the Newton method needs.
+pub trait LinearAlgebra {
+    /// `out = M x`.
+    fn mul_m(&mut self, x: &[f64], out: &mut [f64]);
+    /// `out = J x`.
+    fn mul_j(&mut self, rows: &Rows, x: &[f64], out: &mut [f64]);
+    /// `out = Jᵀ f`.
+    fn mul_jt(&mut self, rows: &Rows, f: &[f64], out: &mut [f64]);
+    /// Brings `M + Σ D Jᵀ J` over the rows with `quad[i]` up to date (from scratch when
+    /// `first`, else for the rows where `quad` differs from `prev`) and factorises it.
+    fn factor_newton(&mut self, rows: &Rows, quad: &[bool], prev: &[bool], first: bool) -> bool;
+    /// Solves with the last factorisation.
+    fn solve_newton(&mut self, rhs: &[f64], out: &mut [f64]);
+}
+
+/// Buffers of the dense path.
+#[derive(Debug, Clone)]
+pub struct DenseBufs {
+    mdense: Vec<f64>,
+    hq: Vec<f64>,
+    h: Vec<f64>,
+}
+
+impl DenseBufs {
+    pub fn new(nv: usize) -> DenseBufs {
+        DenseBufs {
+            mdense: vec![0.0; nv * nv],
+            hq: vec![0.0; nv * nv],
+            h: vec![0.0; nv * nv],
+        }
+    }
+}
+
+/// Dense linear algebra: explicit `M` (from the CRB mass matrix) and explicit row Jacobians.
+pub struct DenseLa<'a> {
+    nv: usize,
+    b: &'a mut DenseBufs,
+}
+
+impl<'a> DenseLa<'a> {
+    /// Uses the mass matrix `qm` of `lay`'s sparsity.
+    pub fn new(lay: &Layout, qm: &[f64], b: &'a mut DenseBufs) -> DenseLa<'a> {
+        mass_matrix::to_dense(lay, qm, &mut b.mdense);
+        DenseLa { nv: lay.nv, b }
+    }
+}
+
+impl LinearAlgebra for DenseLa<'_> {
+    fn mul_m(&mut self, x: &[f64], out: &mut [f64]) {
+        let n = self.nv;
+        for i in 0..n {
+            out[i] = dot(&self.b.mdense[i * n..i * n + n], x);
+        }
+    }
+
+    fn mul_j(&mut self, rows: &Rows, x: &[f64], out: &mut [f64]) {
+        rows.mul_j(x, out);
+    }
+
+    fn mul_jt(&mut self, rows: &Rows, f: &[f64], out: &mut [f64]) {
+        rows.mul_jt(f, out);
+    }
+
+    fn factor_newton(&mut self, rows: &Rows, quad: &[bool], prev: &[bool], first: bool) -> bool {
+        let nv = self.nv;
+        if first {
+            self.b.hq.copy_from_slice(&self.b.mdense);
+        }
+        for i in 0..rows.n {
+            let was = !first && prev[i];
+            if quad[i] != was {
+                let a = rows.jadr[i];
+                let nz = rows.jnnz[i];
+                let s = if quad[i] { rows.d[i] } else { -rows.d[i] };
+                add_outer(
+                    &mut self.b.hq,
+                    nv,
+                    &rows.jind[a..a + nz],
+                    &rows.jval[a..a + nz],
+                    s,
+                );
+            }
+        }
+        self.b.h.copy_from_slice(&self.b.hq);
+        cholesky(&mut self.b.h, nv)
+    }
+
+    fn solve_newton(&mut self, rhs: &[f64], out: &mut [f64]) {
+        out.copy_from_slice(rhs);
+        chol_solve(&self.b.h, self.nv, out);
+    }
+}
+
+/// Buffers of the tree path.
+#[derive(Debug, Clone)]
+pub struct TreeBufs {
+    /// Contact terms `Σ D c cᵀ` per (weld) body.
+    k: Vec<M6>,
+    /// DoF diagonal: armature plus the `D` of joint rows.
+    diag: Vec<f64>,
+    tmp: Vec<f64>,
+}
+
+impl TreeBufs {
+    pub fn new(lay: &Layout) -> TreeBufs {
+        TreeBufs {
+            k: vec![[0.0; 36]; lay.nbody],
+            diag: vec![0.0; lay.nv],
+            tmp: vec![0.0; lay.nv],
+        }
+    }
+}
+
+/// O(n) linear algebra on the tree (rows must be uncoupled: one moving body per contact row,
+/// one DoF per joint row).
+pub struct TreeLa<'a> {
+    lay: &'a Layout,
+    d: &'a Data,
+    tree: &'a mut Tree,
+    b: &'a mut TreeBufs,
+}
+
+impl<'a> TreeLa<'a> {
+    /// `tree` must hold the body inertias of `d` ([`Tree::set_inertia`]).
+    pub fn new(
+        lay: &'a Layout,
+        d: &'a Data,
+        tree: &'a mut Tree,
+        b: &'a mut TreeBufs,
+    ) -> TreeLa<'a> {
+        TreeLa { lay, d, tree, b }
+    }
+}
+
+impl LinearAlgebra for TreeLa<'_> {
+    fn mul_m(&mut self, x: &[f64], out: &mut [f64]) {
+        self.tree.mul_m(self.lay, self.d, x, out);
+    }
+
+    fn mul_j(&mut self, rows: &Rows, x: &[f64], out: &mut [f64]) {
+        self.tree.motion(self.lay, self.d, x);
+        rows.mul_j_tree(&self.tree.body6, x, out);
+    }
+
+    fn mul_jt(&mut self, rows: &Rows, f: &[f64], out: &mut [f64]) {
+        for v in self.tree.body6.iter_mut() {
+            *v = [0.0; 6];
+        }
+        self.b.tmp.fill(0.0);
+        rows.scatter_jt_tree(f, &mut self.tree.body6, &mut self.b.tmp);
+        self.tree.project(self.lay, self.d, out);
+        for (o, t) in out.iter_mut().zip(&self.b.tmp) {
+            *o += t;
+        }
+    }
+
+    fn factor_newton(&mut self, rows: &Rows, quad: &[bool], prev: &[bool], first: bool) -> bool {
+        if first {
+            for m in self.b.k.iter_mut() {
+                *m = [0.0; 36];
+            }
+            self.b.diag.copy_from_slice(&self.lay.dof_armature);
+        }
+        for i in 0..rows.n {
+            let was = !first && prev[i];
+            if quad[i] == was {
+                continue;
+            }
+            let s = if quad[i] { rows.d[i] } else { -rows.d[i] };
+            let sb = &rows.side_body[i];
+            for k in 0..2 {
+                if sb[k] != NONE {
+                    let c = &rows.side_c[i][k];
+                    m6_add_outer(&mut self.b.k[sb[k]], c, c, s);
+                }
+            }
+            let a = rows.jadr[i];
+            for p in a..a + rows.jnnz[i] {
+                let v = rows.jval[p];
+                self.b.diag[rows.jind[p]] += s * v * v;
+            }
+        }
+        self.tree
+            .factor(self.lay, self.d, Some(&self.b.k), &self.b.diag)
+    }
+
+    fn solve_newton(&mut self, rhs: &[f64], out: &mut [f64]) {
+        self.tree.solve(self.lay, self.d, rhs, out);
+    }
+}
 
 /// Solver buffers (allocated once).
 #[derive(Debug, Clone)]
 pub struct Solver {
     nv: usize,
-    /// Dense mass matrix of the current solve.
-    mdense: Vec<f64>,
-    /// `M + Jₐᵀ D Jₐ` (lower triangle), kept across Newton iterations.
-    hq: Vec<f64>,
-    /// Its Cholesky factor.
-    h: Vec<f64>,
-    /// Whether each row is in its quadratic zone in `hq`.
     quad: Vec<bool>,
-    x: Vec<f64>,
+    prev: Vec<bool>,
+    /// The solution: constrained acceleration.
+    pub x: Vec<f64>,
+    /// The solution: constraint force in joint space.
+    pub qfrc: Vec<f64>,
     ma: Vec<f64>,
     grad: Vec<f64>,
     p: Vec<f64>,
@@ -43,7 +237,7 @@ pub struct Solver {
     pub iterations: usize,
 }
 
-/// Row state of the piecewise-quadratic cost.
+/// Row force and whether the row is in its quadratic zone.
 #[inline]
 fn row_force(kind: RowKind, jar: f64, d: f64, r: f64, floss: f64) -> (f64, bool) {
     match kind {
@@ -92,11 +286,10 @@ impl Solver {
     pub fn new(nv: usize, meaninertia: f64) -> Solver {
         Solver {
             nv,
-            mdense: vec![0.0; nv * nv],
-            hq: vec![0.0; nv * nv],
-            h: vec![0.0; nv * nv],
             quad: Vec::new(),
+            prev: Vec::new(),
             x: vec![0.0; nv],
+            qfrc: vec![0.0; nv],
             ma: vec![0.0; nv],
             grad: vec![0.0; nv],
             p: vec![0.0; nv],
@@ -112,43 +305,59 @@ impl Solver {
 
     /// Reserves row buffers.
     pub fn reserve(&mut self, rows: usize) {
-        self.jar.reserve(rows);
         self.quad.reserve(rows);
+        self.prev.reserve(rows);
+        self.jar.reserve(rows);
         self.jp.reserve(rows);
         self.force.reserve(rows);
     }
 
-    /// Cost of `x` (with `ma = M x`, `jar = J x − aref` filled in).
-    fn cost(&self, d: &Data, rows: &Rows, x: &[f64], ma: &[f64], jar: &[f64]) -> f64 {
+    /// Cost of `self.x` (with `ma = M x`, `jar = J x − aref` filled in).
+    fn cost(&self, d: &Data, rows: &Rows) -> f64 {
         let mut c = 0.0;
         for i in 0..self.nv {
-            c += 0.5 * (ma[i] - d.qfrc_smooth[i]) * (x[i] - d.qacc_smooth[i]);
+            c += 0.5 * (self.ma[i] - d.qfrc_smooth[i]) * (self.x[i] - d.qacc_smooth[i]);
         }
         for i in 0..rows.n {
-            c += row_cost(rows.kind[i], jar[i], rows.d[i], rows.r[i], rows.floss[i]);
+            c += row_cost(
+                rows.kind[i],
+                self.jar[i],
+                rows.d[i],
+                rows.r[i],
+                rows.floss[i],
+            );
         }
         c
     }
 
-    /// Solves for `d.qacc`, `d.qfrc_constraint` and `rows.force`. Returns false when the
-    /// Hessian could not be factorised (non-finite state).
-    pub fn solve(&mut self, lay: &Layout, d: &mut Data, rows: &mut Rows) -> bool {
+    /// Solves for the constrained acceleration `self.x`, the constraint force `self.qfrc` and
+    /// `rows.force`, from `d.qfrc_smooth`, `d.qacc_smooth` and the warm start
+    /// `d.qacc_warmstart`. Returns false when the Newton matrix could not be factorised.
+    #[allow(clippy::too_many_arguments)]
+    pub fn solve<L: LinearAlgebra>(
+        &mut self,
+        la: &mut L,
+        d: &Data,
+        rows: &mut Rows,
+        iterations: usize,
+        tolerance: f64,
+    ) -> bool {
         let (nv, n) = (self.nv, rows.n);
         self.iterations = 0;
         self.jar.resize(n, 0.0);
         self.jp.resize(n, 0.0);
         self.force.resize(n, 0.0);
         self.quad.resize(n, false);
-        mass_matrix::to_dense(lay, &d.qm, &mut self.mdense);
-        // warm start: the better of qacc_warmstart and qacc_smooth
+        self.prev.resize(n, false);
+        // warm start: the better of the last solution and qacc_smooth
         self.x.copy_from_slice(&d.qacc_warmstart);
-        dense_mul(&self.mdense, nv, &self.x, &mut self.ma);
-        rows.mul_j(&self.x, &mut self.jar);
+        la.mul_m(&self.x, &mut self.ma);
+        la.mul_j(rows, &self.x, &mut self.jar);
         for i in 0..n {
             self.jar[i] -= rows.aref[i];
         }
-        let cost_ws = self.cost(d, rows, &self.x, &self.ma, &self.jar);
-        rows.mul_j(&d.qacc_smooth, &mut self.jp);
+        let cost_ws = self.cost(d, rows);
+        la.mul_j(rows, &d.qacc_smooth, &mut self.jp);
         let mut cost_smooth = 0.0;
         for i in 0..n {
             let jar = self.jp[i] - rows.aref[i];
@@ -164,56 +373,28 @@ impl Solver {
             cost = cost_smooth;
         }
         let mut ok = true;
-        for _ in 0..lay.iterations {
-            self.gradient(d, rows);
+        for _ in 0..iterations {
+            self.gradient(la, d, rows);
             let gnorm = self.grad.iter().map(|g| g * g).sum::<f64>().sqrt();
             if !gnorm.is_finite() {
                 ok = false;
                 break;
             }
-            if self.scale * gnorm < lay.tolerance {
+            if self.scale * gnorm < tolerance {
                 break;
             }
-            // Hessian M + Σ D Jᵀ J over the quadratic rows (lower triangle: chains ascend),
-            // updated for the rows whose state changed since the last iteration
             let first = self.iterations == 0;
-            if first {
-                self.hq.copy_from_slice(&self.mdense);
-            }
-            for i in 0..n {
-                let (_, quad) = row_force(
-                    rows.kind[i],
-                    self.jar[i],
-                    rows.d[i],
-                    rows.r[i],
-                    rows.floss[i],
-                );
-                let was = !first && self.quad[i];
-                if quad != was {
-                    let a = rows.jadr[i];
-                    let nz = rows.jnnz[i];
-                    let s = if quad { rows.d[i] } else { -rows.d[i] };
-                    add_outer(
-                        &mut self.hq,
-                        nv,
-                        &rows.jind[a..a + nz],
-                        &rows.jval[a..a + nz],
-                        s,
-                    );
-                }
-                self.quad[i] = quad;
-            }
-            self.h.copy_from_slice(&self.hq);
-            if !cholesky(&mut self.h, nv) {
+            if !la.factor_newton(rows, &self.quad, &self.prev, first) {
                 ok = false;
                 break;
             }
+            self.prev.copy_from_slice(&self.quad);
             for i in 0..nv {
-                self.p[i] = -self.grad[i];
+                self.tmp[i] = -self.grad[i];
             }
-            chol_solve(&self.h, nv, &mut self.p);
-            dense_mul(&self.mdense, nv, &self.p, &mut self.mp);
-            rows.mul_j(&self.p, &mut self.jp);
+            la.solve_newton(&self.tmp, &mut self.p);
+            la.mul_m(&self.p, &mut self.mp);
+            la.mul_j(rows, &self.p, &mut self.jp);
             let alpha = self.line_search(d, rows);
             self.iterations += 1;
             if alpha == 0.0 {
@@ -226,10 +407,10 @@ impl Solver {
             for i in 0..n {
                 self.jar[i] += alpha * self.jp[i];
             }
-            let new_cost = self.cost(d, rows, &self.x, &self.ma, &self.jar);
+            let new_cost = self.cost(d, rows);
             let improvement = self.scale * (cost - new_cost);
             cost = new_cost;
-            if improvement < lay.tolerance {
+            if improvement < tolerance {
                 break;
             }
         }
@@ -245,25 +426,24 @@ impl Solver {
             );
             rows.force.push(f);
         }
-        rows.mul_jt(&rows.force, &mut self.tmp);
-        d.qfrc_constraint.copy_from_slice(&self.tmp);
-        d.qacc.copy_from_slice(&self.x);
+        la.mul_jt(rows, &rows.force, &mut self.qfrc);
         ok && self.x.iter().all(|v| v.is_finite())
     }
 
-    /// `grad = M x − f_smooth − Jᵀ f(x)`.
-    fn gradient(&mut self, d: &Data, rows: &Rows) {
+    /// `grad = M x − f_smooth − Jᵀ f(x)`, and the quadratic-zone flags at `x`.
+    fn gradient<L: LinearAlgebra>(&mut self, la: &mut L, d: &Data, rows: &Rows) {
         for i in 0..rows.n {
-            self.force[i] = row_force(
+            let (f, q) = row_force(
                 rows.kind[i],
                 self.jar[i],
                 rows.d[i],
                 rows.r[i],
                 rows.floss[i],
-            )
-            .0;
+            );
+            self.force[i] = f;
+            self.quad[i] = q;
         }
-        rows.mul_jt(&self.force, &mut self.tmp);
+        la.mul_jt(rows, &self.force, &mut self.tmp);
         for i in 0..self.nv {
             self.grad[i] = self.ma[i] - d.qfrc_smooth[i] - self.tmp[i];
         }
@@ -354,13 +534,6 @@ fn add_outer(h: &mut [f64], nv: usize, idx: &[usize], val: &[f64], s: f64) {
                 hrow[iq] += sp * vq;
             }
         }
-    }
-}
-
-/// `res = m · v` for a dense symmetric `n × n` matrix.
-fn dense_mul(m: &[f64], n: usize, v: &[f64], res: &mut [f64]) {
-    for i in 0..n {
-        res[i] = dot(&m[i * n..i * n + n], v);
     }
 }
 

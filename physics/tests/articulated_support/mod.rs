@@ -7,6 +7,7 @@
 use std::path::PathBuf;
 use std::sync::Arc;
 
+use physics::articulated::{ArticulatedSim, LinearAlgebra};
 use physics::{Backend, SimOptions, Simulator};
 use serde_json::Value;
 
@@ -95,6 +96,17 @@ impl Reference {
         Arc::new(
             mjcf::parse_str(&self.xml, reference_dir(), &self.name).expect("reference XML parses"),
         )
+    }
+
+    /// A fresh articulated simulation in the file's initial state, with the given linear
+    /// algebra.
+    pub fn sim_la(&self, la: LinearAlgebra) -> Box<dyn Simulator> {
+        let mut sim = ArticulatedSim::new(self.model(), &SimOptions::default())
+            .expect("articulated backend builds the reference model");
+        sim.set_linear_algebra(la).expect("re-evaluates");
+        sim.set_state(&self.initial_qpos, &self.initial_qvel)
+            .expect("initial state");
+        Box::new(sim)
     }
 
     /// A fresh articulated simulation in the file's initial state.
