@@ -197,38 +197,15 @@ impl Default for ValidationConfig {
     }
 }
 
-/// Settings of the LLM operators (`--operator llm`), read by the `llm` crate's wiring.
-#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+/// Settings of the LLM operators (`--operator llm`).
+#[derive(Debug, Clone, PartialEq, Default, serde::Serialize, serde::Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct LlmSettings {
-    /// Base URL of an OpenAI-compatible API, e.g. `http://127.0.0.1:8080/v1` (default: none).
-    pub url: Option<String>,
-    /// Model name sent with each request (default: none).
-    pub model: Option<String>,
-    /// Directory of prompt templates replacing `assets/prompts/` (default: none).
+    /// The LLM client: base URL, model, sampling, retries, repair turns (default:
+    /// `llm::LlmConfig::default()`; `--llm-url` and `--model` set `base_url` and `model`).
+    pub client: llm::LlmConfig,
+    /// Directory of prompt templates replacing the built-in ones (`--prompts`) (default: none).
     pub prompts: Option<PathBuf>,
-    /// Sampling temperature (default: 0.7).
-    pub temperature: f64,
-    /// Maximum completion tokens (default: 4096).
-    pub max_tokens: u32,
-    /// Per-request timeout in seconds (default: 300).
-    pub timeout_seconds: f64,
-    /// Repair turns after an invalid answer (default: 2).
-    pub repair_attempts: u32,
-}
-
-impl Default for LlmSettings {
-    fn default() -> Self {
-        LlmSettings {
-            url: None,
-            model: None,
-            prompts: None,
-            temperature: 0.7,
-            max_tokens: 4096,
-            timeout_seconds: 300.0,
-            repair_attempts: 2,
-        }
-    }
 }
 
 /// A whole run's configuration.

@@ -25,6 +25,7 @@ pub mod error;
 pub mod evaluate;
 pub mod geometry;
 pub mod individual;
+pub mod llm_operators;
 pub mod migration;
 pub mod mjcf_validator;
 pub mod operators;

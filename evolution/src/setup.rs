@@ -94,8 +94,8 @@ pub fn rl_evaluator(config: &EvolutionConfig) -> RlEvaluator {
 /// A mutation operator and, when it has one, a crossover operator.
 pub type Variation = (Arc<dyn Mutate>, Option<Arc<dyn Crossover>>);
 
-/// The variation operators of a built-in operator kind (`Llm` is wired by the caller with
-/// [`Components::mutate`] and [`Components::crossover`]; here it is an error).
+/// The variation operators of an operator kind. For `Llm` these are the built-in ones: call
+/// [`crate::llm_operators::install`] to put the LLM in their place.
 pub fn operators(kind: OperatorKind) -> Result<Variation> {
     Ok(match kind {
         OperatorKind::Builtin => {
@@ -105,9 +105,10 @@ pub fn operators(kind: OperatorKind) -> Result<Variation> {
         OperatorKind::Blind => (Arc::new(BlindOperator::default()), None),
         OperatorKind::Rgs => (Arc::new(RgsOperator::default()), None),
         OperatorKind::Llm => {
-            return Err(EvolutionError::Config(
-                "the llm operator needs an LLM client; build it with the llm crate and set Components::mutate/crossover".into(),
-            ));
+            // placeholders until `llm_operators::install` swaps in the LLM (it needs the run
+            // directory for its call log): the built-in operator
+            let op = Arc::new(BuiltinOperator::default());
+            (op.clone(), Some(op))
         }
     })
 }

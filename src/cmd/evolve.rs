@@ -192,11 +192,11 @@ fn config_from_args(args: &EvolveArgs) -> anyhow::Result<EvolutionConfig> {
     if args.in_process {
         c.evaluation.subprocess = false;
     }
-    if args.llm_url.is_some() {
-        c.llm.url = args.llm_url.clone();
+    if let Some(url) = &args.llm_url {
+        c.llm.client.base_url = url.clone();
     }
-    if args.model.is_some() {
-        c.llm.model = args.model.clone();
+    if let Some(model) = &args.model {
+        c.llm.client.model = model.clone();
     }
     if args.prompts.is_some() {
         c.llm.prompts = args.prompts.clone();
@@ -243,7 +243,10 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let mut engine = if let Some(dir) = &args.resume {
         let (_, stored, _) = evolution::rundir::RunDir::open(dir)
             .with_context(|| format!("opening {}", dir.display()))?;
-        let parts = setup::components(&stored, setup::evaluator(&stored, worker_for(dir)))?;
+        let mut parts = setup::components(&stored, setup::evaluator(&stored, worker_for(dir)))?;
+        if stored.operator == OperatorKind::Llm {
+            evolution::llm_operators::install(&stored, dir, &mut parts)?;
+        }
         Engine::resume(dir, args.generations, parts)?
     } else {
         let config = config_from_args(&args)?;
@@ -253,7 +256,10 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
                 config.task, config.operator, config.seed
             ))
         });
-        let parts = setup::components(&config, setup::evaluator(&config, worker_for(&out)))?;
+        let mut parts = setup::components(&config, setup::evaluator(&config, worker_for(&out)))?;
+        if config.operator == OperatorKind::Llm {
+            evolution::llm_operators::install(&config, &out, &mut parts)?;
+        }
         Engine::create(config, &out, parts)?
     };
     let seeds_dir = setup::seeds_dir(engine.config(), Some(source_root));

@@ -1,0 +1,193 @@
+//! The LLM operators behind the engine's traits (`--operator llm`, paper §4.1–4.2): the coding
+//! LLM's mutation and crossover and the critic LLM, from the `llm` crate. Every answer goes
+//! through the run's [`Validator`] inside the `llm` crate's bounded repair conversation (the
+//! validator's reason is sent back to the model), so an accepted child is always a valid,
+//! canonical design; a candidate that stays invalid is rejected with every reason. Calls are
+//! logged to `llm_calls.jsonl` in the run directory.
+
+use std::path::Path;
+use std::sync::Arc;
+
+use rand::RngExt;
+use rand_chacha::ChaCha8Rng;
+
+use crate::config::EvolutionConfig;
+use crate::critic::{Critic, Critique, CritiqueInput};
+use crate::engine::Components;
+use crate::error::{EvolutionError, Result};
+use crate::individual::Individual;
+use crate::operators::{Crossover, Mutate, Offspring, OperatorContext, OperatorError};
+use crate::validate::Validator;
+
+/// Mutation and crossover by the coding LLM.
+pub struct LlmVariation {
+    /// The `llm` crate's operator.
+    pub op: Arc<llm::LlmOperator>,
+    /// Checks every answer (its reason goes back to the model in a repair turn).
+    pub validator: Arc<dyn Validator>,
+}
+
+fn info(ind: &Individual) -> llm::MorphologyInfo {
+    llm::MorphologyInfo {
+        xml: ind.xml.clone(),
+        fitness: ind.fitness,
+        structure_tree: ind.tree.clone(),
+        critic_output: ind
+            .critique
+            .as_ref()
+            .map(|c| c.text.clone())
+            .unwrap_or_default(),
+    }
+}
+
+fn history(ctx: &OperatorContext<'_>) -> String {
+    let entries: Vec<llm::HistoryEntry> = ctx
+        .history
+        .iter()
+        .map(|i| llm::HistoryEntry {
+            generation: i.generation,
+            id: i.id.to_string(),
+            operator: i.operator.clone(),
+            parents: i.parents.iter().map(|p| p.to_string()).collect(),
+            fitness: i.fitness,
+            rejection_reason: i.rejection_reason.clone(),
+        })
+        .collect();
+    llm::format_history(&entries)
+}
+
+fn tag(ctx: &OperatorContext<'_>, rng: &mut ChaCha8Rng) -> llm::CallTag {
+    llm::CallTag {
+        label: Some(format!(
+            "generation {} island {}",
+            ctx.generation, ctx.island
+        )),
+        seed: Some(rng.random()),
+    }
+}
+
+impl LlmVariation {
+    fn finish(
+        &self,
+        result: std::result::Result<llm::Accepted<crate::validate::Validated>, llm::Rejected>,
+        edit: &str,
+    ) -> Result<Offspring, OperatorError> {
+        match result {
+            Ok(a) => Ok(Offspring {
+                xml: a.value.xml,
+                edit: edit.into(),
+                description: format!("LLM {edit} accepted after {} turn(s)", a.turns),
+            }),
+            Err(r) => Err(OperatorError(format!(
+                "LLM {edit} rejected: {}",
+                r.reasons.join("; ")
+            ))),
+        }
+    }
+}
+
+impl Mutate for LlmVariation {
+    fn name(&self) -> &str {
+        "llm"
+    }
+
+    fn mutate(
+        &self,
+        parent: &Individual,
+        critique: Option<&Critique>,
+        ctx: &OperatorContext<'_>,
+        rng: &mut ChaCha8Rng,
+    ) -> Result<Offspring, OperatorError> {
+        let mut current = info(parent);
+        if let Some(c) = critique {
+            current.critic_output = c.text.clone();
+        }
+        let r = self
+            .op
+            .mutate(&current, &history(ctx), &tag(ctx, rng), |xml| {
+                self.validator.validate(xml)
+            });
+        self.finish(r, "mutation")
+    }
+}
+
+impl Crossover for LlmVariation {
+    fn name(&self) -> &str {
+        "llm"
+    }
+
+    fn crossover(
+        &self,
+        parents: &[&Individual],
+        ctx: &OperatorContext<'_>,
+        rng: &mut ChaCha8Rng,
+    ) -> Result<Offspring, OperatorError> {
+        let infos: Vec<llm::MorphologyInfo> = parents.iter().map(|p| info(p)).collect();
+        let r = self
+            .op
+            .crossover(&infos, &history(ctx), &tag(ctx, rng), |xml| {
+                self.validator.validate(xml)
+            });
+        self.finish(r, "crossover")
+    }
+}
+
+/// The critic LLM; it sees the design and the rollout statistics the heuristic critic uses.
+pub struct LlmCritic {
+    /// The `llm` crate's operator.
+    pub op: Arc<llm::LlmOperator>,
+}
+
+impl Critic for LlmCritic {
+    fn name(&self) -> &str {
+        "llm"
+    }
+
+    fn critique(&self, input: &CritiqueInput<'_>) -> Option<Critique> {
+        let ind = input.individual;
+        let critic_input = llm::CriticInput {
+            morphology: info(ind),
+            rollout_statistics: ind.stats.as_ref().map(|s| s.to_text()).unwrap_or_default(),
+        };
+        let tag = llm::CallTag {
+            label: Some(format!("critique of {}", ind.id)),
+            seed: Some(ind.id),
+        };
+        // a failed critique is no critique: the child is still made, without guidance
+        self.op
+            .critique(&critic_input, &tag)
+            .ok()
+            .map(|text| Critique { text, focus: None })
+    }
+}
+
+/// Swaps the LLM operators and critic into `parts` (which must already hold the run's
+/// validator), logging calls to `run_dir/llm_calls.jsonl`.
+pub fn install(config: &EvolutionConfig, run_dir: &Path, parts: &mut Components) -> Result<()> {
+    let err = |e: &dyn std::fmt::Display| EvolutionError::Config(format!("LLM operator: {e}"));
+    std::fs::create_dir_all(run_dir).map_err(|e| EvolutionError::io(run_dir, e))?;
+    let log = Arc::new(llm::CallLog::open(run_dir.join("llm_calls.jsonl")).map_err(|e| err(&e))?);
+    let client = Arc::new(
+        llm::LlmClient::new(config.llm.client.clone())
+            .map_err(|e| err(&e))?
+            .with_call_log(log),
+    );
+    let prompts = match &config.llm.prompts {
+        Some(dir) => llm::PromptSet::load_dir(dir),
+        None => llm::PromptSet::builtin(),
+    }
+    .map_err(|e| err(&e))?;
+    let op = Arc::new(llm::LlmOperator::new(
+        client,
+        Arc::new(prompts),
+        config.task.clone(),
+    ));
+    let variation = Arc::new(LlmVariation {
+        op: Arc::clone(&op),
+        validator: Arc::clone(&parts.validator),
+    });
+    parts.mutate = variation.clone();
+    parts.crossover = Some(variation);
+    parts.critic = Some(Arc::new(LlmCritic { op }));
+    Ok(())
+}
