@@ -1,15 +1,15 @@
 //! The rapier3d backend: one rapier multibody per robot tree, driven in MuJoCo's conventions.
 //!
-//! * Topology ([`plan`](self)): free roots, planar and other hinge/slide root chains, world-
-//!   attached and welded bodies; see `plan.rs` for the mapping rules.
+//! * Topology (`plan.rs`): free roots, planar and other hinge/slide root chains, world-attached
+//!   and welded bodies.
 //! * Joints: generic multibody joints with limits (soft, MuJoCo's `solref` dynamics, see
 //!   `limits.rs`), rapier's implicit per-DoF damping and springs, armature on the mass-matrix
 //!   diagonal, friction loss; rapier's default 0.1 angular damping is replaced by the model's
 //!   values.
 //! * Actuators: MuJoCo motors as true generalized forces, applied as equal-and-opposite torque
 //!   (hinge) or force (slide, at a common point) pairs on the two links of the joint.
-//! * Contacts: MuJoCo filtering, friction (max) and margins through physics hooks
-//!   (`hooks.rs`); shapes in `shapes.rs`.
+//! * Contacts: MuJoCo filtering, friction (max) and margins (summed, as MuJoCo 4.0.1 does)
+//!   through physics hooks (`hooks.rs`); shapes in `shapes.rs`.
 //! * Fluid: MuJoCo's inertia-box model (`fluid.rs`) as external forces, recomputed before every
 //!   rapier pipeline step.
 //! * Integration: each model step (`option timestep`) runs `ceil(timestep / max_step)` rapier
