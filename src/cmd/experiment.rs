@@ -1,12 +1,289 @@
-//! `morphogen experiment` (not yet implemented).
+//! `morphogen experiment TASK`: runs each operator with the same evaluation budget, run seed,
+//! seed designs and π0, retrains each run's top designs and the seed designs from scratch,
+//! and writes `results.md` (Table-1-style comparison, improvement over the seed designs,
+//! diversity of each operator's top 5). All the work is in [`report::experiment`]; this file
+//! maps flags onto [`report::ExperimentConfig`] and wires the evolution engine's built-in
+//! components with evaluation in worker processes (this binary's `evolve --eval-worker`).
 
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
+use std::sync::Mutex;
+
+use anyhow::Context;
+use evolution::config::OperatorKind;
+use evolution::progress::Progress;
+use evolution::{EvolutionConfig, setup};
+use indicatif::{ProgressBar, ProgressStyle};
+use report::ExperimentConfig;
+use report::experiment::ExperimentProgress;
+use report::final_eval::FinalProgress;
+
+use super::final_eval::{Bar as FinalBar, read_ppo};
 
 /// Arguments of `morphogen experiment`.
 #[derive(clap::Args)]
-pub struct Args {}
+pub struct Args {
+    /// Task: hopper, ant, swimmer or gap.
+    pub task: String,
+    /// Operators to compare, comma-separated: builtin, blind, rgs, llm.
+    #[arg(long, value_delimiter = ',', default_value = "builtin,blind,rgs")]
+    pub operators: Vec<OperatorKind>,
+    /// Offspring evaluations per operator (seed generation excluded).
+    #[arg(long, default_value_t = ExperimentConfig::default().budget)]
+    pub budget: u64,
+    /// Run seed (the same for every operator).
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Output directory (default: experiments/<task>-seed<seed>).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Evolution config as JSON (any subset of EvolutionConfig's fields; flags override it).
+    #[arg(long)]
+    pub config: Option<PathBuf>,
+    /// Number of islands.
+    #[arg(long)]
+    pub islands: Option<usize>,
+    /// Individuals kept per island.
+    #[arg(long)]
+    pub island_size: Option<usize>,
+    /// Offspring per island per generation.
+    #[arg(long)]
+    pub offspring: Option<usize>,
+    /// PPO steps of stage-2 fine-tuning per child.
+    #[arg(long)]
+    pub finetune_steps: Option<u64>,
+    /// PPO steps to train π0 on the seed designs.
+    #[arg(long)]
+    pub pretrain_steps: Option<u64>,
+    /// Directory of seed designs (default: assets/seeds/<task>).
+    #[arg(long)]
+    pub seeds_dir: Option<PathBuf>,
+    /// Top designs per operator to retrain.
+    #[arg(long, default_value_t = 3)]
+    pub top: usize,
+    /// Training seeds per design in the final evaluation.
+    #[arg(long, default_value_t = 6)]
+    pub seeds: usize,
+    /// Environment steps per seed (FC budget).
+    #[arg(long, default_value_t = 300_000)]
+    pub steps: u64,
+    /// Use the FTC budget (--full-steps) in the final evaluation.
+    #[arg(long)]
+    pub full: bool,
+    /// Environment steps per seed of the FTC budget.
+    #[arg(long, default_value_t = 2_000_000)]
+    pub full_steps: u64,
+    /// Policy trained from scratch in the final evaluation: mlp or graph.
+    #[arg(long, default_value = "mlp")]
+    pub policy: rl::PolicyKind,
+    /// PPO configuration of the final evaluation as JSON (default: the evolution's).
+    #[arg(long)]
+    pub ppo_config: Option<PathBuf>,
+    /// Deterministic evaluation episodes per final policy.
+    #[arg(long, default_value_t = 10)]
+    pub eval_episodes: usize,
+    /// OpenAI-compatible API base URL for the llm operator.
+    #[arg(long)]
+    pub llm_url: Option<String>,
+    /// Model name for the llm operator.
+    #[arg(long)]
+    pub model: Option<String>,
+    /// Prompt template directory for the llm operator.
+    #[arg(long)]
+    pub prompts: Option<PathBuf>,
+    /// Parallel evaluations / training jobs (default: one per core).
+    #[arg(long)]
+    pub workers: Option<usize>,
+    /// No progress bars.
+    #[arg(long, short)]
+    pub quiet: bool,
+}
+
+/// Progress: a line per phase, a bar over evaluations, a bar over trainings.
+struct Bars {
+    quiet: bool,
+    evolution: EvoBar,
+    trainings: FinalBar,
+}
+
+struct EvoBar {
+    bar: ProgressBar,
+    generation: Mutex<u32>,
+}
+
+impl Progress for EvoBar {
+    fn phase(&self, message: &str) {
+        self.bar.set_message(message.to_string());
+    }
+    fn generation_started(&self, generation: u32, _of: u32, evaluations: usize) {
+        if let Ok(mut g) = self.generation.lock() {
+            *g = generation;
+        }
+        self.bar.set_length(evaluations as u64);
+        self.bar.set_position(0);
+        self.bar.set_message(format!("generation {generation}"));
+    }
+    fn evaluation_done(&self) {
+        self.bar.inc(1);
+    }
+    fn generation_done(&self, generation: u32, best: Option<f64>) {
+        self.bar.set_message(format!(
+            "generation {generation} done · best {}",
+            best.map_or("–".into(), |b| format!("{b:.3}"))
+        ));
+    }
+}
+
+impl ExperimentProgress for Bars {
+    fn phase(&self, message: &str) {
+        if !self.quiet {
+            self.evolution.bar.println(format!("== {message}"));
+        }
+    }
+    fn evolution(&self) -> &dyn Progress {
+        &self.evolution
+    }
+    fn final_eval(&self) -> &dyn FinalProgress {
+        &self.trainings
+    }
+}
+
+fn base_config(args: &Args) -> anyhow::Result<EvolutionConfig> {
+    let mut c = match &args.config {
+        Some(p) => EvolutionConfig::from_file(p)?,
+        None => EvolutionConfig::default(),
+    };
+    c.task = args.task.clone();
+    c.seed = args.seed;
+    macro_rules! set {
+        ($($flag:ident => $($field:ident).+),* $(,)?) => {
+            $(if let Some(v) = args.$flag.clone() { c.$($field).+ = v; })*
+        };
+    }
+    set!(
+        islands => islands, island_size => island_size, offspring => offspring,
+        finetune_steps => fitness.finetune_steps, pretrain_steps => fitness.pretrain_steps,
+        workers => evaluation.workers,
+    );
+    if let Some(url) = &args.llm_url {
+        c.llm.client.base_url = url.clone();
+    }
+    if let Some(model) = &args.model {
+        c.llm.client.model = model.clone();
+    }
+    if args.prompts.is_some() {
+        c.llm.prompts = args.prompts.clone();
+    }
+    c.validate()?;
+    Ok(c)
+}
 
 /// Runs the subcommand.
-pub fn run(_args: Args) -> anyhow::Result<ExitCode> {
-    anyhow::bail!("`experiment` is not implemented yet")
+pub fn run(args: Args) -> anyhow::Result<ExitCode> {
+    let evolution = base_config(&args)?;
+    let cfg = ExperimentConfig {
+        operators: args.operators.clone(),
+        budget: args.budget,
+        evolution,
+        final_eval: report::FinalConfig {
+            top: args.top,
+            seeds: args.seeds,
+            steps: args.steps,
+            full: args.full,
+            full_steps: args.full_steps,
+            policy: args.policy,
+            ppo: args.ppo_config.as_ref().map(read_ppo).transpose()?,
+            eval_episodes: args.eval_episodes,
+            workers: args.workers.unwrap_or(0),
+            ..report::FinalConfig::default()
+        },
+        command: Some(
+            std::iter::once("morphogen".to_string())
+                .chain(std::env::args().skip(1))
+                .collect::<Vec<_>>()
+                .join(" "),
+        ),
+        ..ExperimentConfig::default()
+    };
+    let out = args.out.clone().unwrap_or_else(|| {
+        PathBuf::from("experiments").join(format!("{}-seed{}", args.task, args.seed))
+    });
+    let source_root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let seeds_dir = match &args.seeds_dir {
+        Some(d) => d.clone(),
+        None => setup::seeds_dir(&cfg.evolution, Some(source_root)),
+    };
+    let seeds_dir = std::path::absolute(&seeds_dir).unwrap_or(seeds_dir);
+    let exe =
+        std::env::current_exe().context("locating the morphogen binary for evaluation workers")?;
+    // the built-in wiring (the LLM operators swapped in for `llm`), evaluating in worker
+    // processes of this binary
+    let factory = |config: &EvolutionConfig, dir: &Path| {
+        let cfg_path = std::path::absolute(dir.join("config.json"))
+            .unwrap_or_else(|_| dir.join("config.json"));
+        let worker = Some((
+            exe.clone(),
+            vec![
+                "evolve".to_string(),
+                "--eval-worker".to_string(),
+                cfg_path.display().to_string(),
+            ],
+        ));
+        let mut parts = setup::components(config, setup::evaluator(config, worker))?;
+        if config.operator == OperatorKind::Llm {
+            evolution::llm_operators::install(config, dir, &mut parts)?;
+        }
+        Ok(parts)
+    };
+    let hidden = |q: bool| {
+        if q {
+            ProgressBar::hidden()
+        } else {
+            ProgressBar::new(0)
+        }
+    };
+    let evo_bar = hidden(args.quiet);
+    evo_bar.set_style(
+        ProgressStyle::with_template(
+            "{spinner} [{elapsed_precise}] {msg} [{bar:30}] {pos}/{len} evaluations",
+        )
+        .unwrap_or_else(|_| ProgressStyle::default_bar())
+        .progress_chars("=> "),
+    );
+    let bars = Bars {
+        quiet: args.quiet,
+        evolution: EvoBar {
+            bar: evo_bar,
+            generation: Mutex::new(0),
+        },
+        trainings: FinalBar::new(args.quiet),
+    };
+    let results = report::run_experiment(&args.task, &cfg, &out, &seeds_dir, &factory, &bars)?;
+    bars.evolution.bar.finish_and_clear();
+    bars.trainings.0.finish_and_clear();
+    for op in &results.operators {
+        let best = op.best();
+        println!(
+            "{:<8} {} generations, {} evaluations; best {} return {:.1} ± {:.1}, distance {:.3} m",
+            op.operator,
+            op.generations,
+            op.evaluations,
+            best.map_or("–".to_string(), |b| b.design.label.clone()),
+            best.map_or(f64::NAN, |b| b.return_mean),
+            best.map_or(f64::NAN, |b| b.return_std),
+            best.map_or(f64::NAN, |b| b.distance_mean),
+        );
+    }
+    if let Some(s) = results.seeds.best_seed() {
+        println!(
+            "best seed design {} return {:.1} ± {:.1}, distance {:.3} m",
+            s.design.label, s.return_mean, s.return_std, s.distance_mean
+        );
+    }
+    println!(
+        "wrote {}/results.md and experiment.json in {:.0} s",
+        out.display(),
+        results.seconds
+    );
+    Ok(ExitCode::SUCCESS)
 }

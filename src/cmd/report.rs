@@ -1,12 +1,44 @@
-//! `morphogen report` (not yet implemented).
+//! `morphogen report DIR`: plots (fitness, diversity, training curves), morphology pictures of
+//! the top designs, the viewer page and `report.md` for a run. All the work is in
+//! [`report::write_report`].
 
+use std::path::PathBuf;
 use std::process::ExitCode;
+
+use report::ReportOptions;
 
 /// Arguments of `morphogen report`.
 #[derive(clap::Args)]
-pub struct Args {}
+pub struct Args {
+    /// Run directory (made by `morphogen evolve`).
+    pub dir: PathBuf,
+    /// Output directory (default: DIR/report).
+    #[arg(long, short)]
+    pub out: Option<PathBuf>,
+    /// Top designs to draw.
+    #[arg(long, default_value_t = 3)]
+    pub top: usize,
+    /// Don't write the viewer page.
+    #[arg(long)]
+    pub no_viewer: bool,
+    /// Control steps of the viewer's rollout of the best design (0: none).
+    #[arg(long, default_value_t = 400)]
+    pub rollout_steps: usize,
+}
 
 /// Runs the subcommand.
-pub fn run(_args: Args) -> anyhow::Result<ExitCode> {
-    anyhow::bail!("`report` is not implemented yet")
+pub fn run(args: Args) -> anyhow::Result<ExitCode> {
+    let mut opts = ReportOptions {
+        out: args.out,
+        top: args.top,
+        viewer: !args.no_viewer,
+        ..ReportOptions::default()
+    };
+    opts.viewer_options.rollout_steps = args.rollout_steps;
+    let summary = report::write_report(&args.dir, &opts)?;
+    for f in &summary.files {
+        println!("{}", f.display());
+    }
+    println!("report: {}", summary.markdown.display());
+    Ok(ExitCode::SUCCESS)
 }
