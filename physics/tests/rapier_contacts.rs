@@ -182,5 +182,9 @@ fn parent_child_and_excluded_pairs_do_not_collide() {
         .collect();
     assert!(pairs.contains(&(0, 2)), "a–c must touch: {pairs:?}");
     assert!(!pairs.contains(&(0, 1)), "parent–child must not: {pairs:?}");
-    assert!(s.qvel()[0] < -0.01, "a must be pushed away from c: {:?}", s.qvel());
+    assert!(
+        s.qvel()[0] < -0.01,
+        "a must be pushed away from c: {:?}",
+        s.qvel()
+    );
 }

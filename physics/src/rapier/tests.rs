@@ -449,3 +449,43 @@ fn identical_runs_are_bit_identical() {
     }
     assert_eq!(bits(&a), bits(&c), "reset must equal a fresh build");
 }
+
+#[test]
+fn ctrlrange_and_forcerange_clamp_the_motor() {
+    let mut model = pendulum(2.0, 0.5, 0.03).build();
+    model.actuators[0].gear[0] = 10.0;
+    model.actuators[0].ctrllimited = true;
+    model.actuators[0].ctrlrange = [-0.5, 0.5];
+    let mut s = sim(model.clone());
+    s.step(&[3.0]).unwrap();
+    assert_eq!(s.actuator_force(), &[5.0]);
+    model.actuators[0].forcelimited = true;
+    model.actuators[0].forcerange = [-2.0, 2.0];
+    let mut s = sim(model);
+    s.step(&[-3.0]).unwrap();
+    assert_eq!(s.actuator_force(), &[-2.0]);
+}
+
+#[test]
+fn frictionloss_holds_small_torques_and_subtracts_from_large_ones() {
+    let (mass, l, ic) = (2.0, 0.5, 0.03);
+    let mut mb = pendulum(mass, l, ic);
+    mb.joint_mut(0).frictionloss = 1.0;
+    let model = mb.build();
+    let mut s = sim(model.clone());
+    run(&mut s, &[0.8], 200);
+    assert!(
+        s.qvel()[0].abs() < 1e-3,
+        "a torque below the friction loss moved it: {}",
+        s.qvel()[0]
+    );
+    let mut s = sim(model);
+    run(&mut s, &[3.0], 250);
+    let alpha = (3.0 - 1.0) / (ic + mass * l * l);
+    assert!(
+        (s.qvel()[0] - alpha * 0.5).abs() / (alpha * 0.5) < 0.02,
+        "ω {} vs {}",
+        s.qvel()[0],
+        alpha * 0.5
+    );
+}
