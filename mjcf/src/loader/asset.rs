@@ -32,6 +32,10 @@ impl<'c, 'a> Builder<'c, 'a> {
                     };
                     let class = self.class_of(child, &cpath, crate::defaults::MAIN);
                     let items = self.merged(child, class, kind);
+                    if let Some(t) = items.iter().find(|i| i.name == "texture") {
+                        let (pos, t) = (t.pos, t.value.clone());
+                        self.want(pos, &cpath, "texture", super::refs::RefKind::Texture, &t);
+                    }
                     let mut r = raw(child);
                     r.attrs = items.into_iter().map(|i| (i.name, i.value)).collect();
                     self.model.passthrough.assets.push(r);

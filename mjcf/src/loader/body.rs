@@ -512,6 +512,15 @@ impl<'c, 'a> Builder<'c, 'a> {
         let gap = r.f64("gap").unwrap_or(0.0);
         let rgba = r.vec::<4>("rgba").unwrap_or([0.5, 0.5, 0.5, 1.0]);
         let material = r.str("material");
+        if let Some(mat) = &material {
+            self.want(
+                elem.pos,
+                path,
+                "material",
+                super::refs::RefKind::Material,
+                mat,
+            );
+        }
         let hfield_name = r.str("hfield");
         let fromto = r.vec::<6>("fromto");
         let mut pos = r.vec::<3>("pos").unwrap_or([0.0; 3]);
@@ -762,6 +771,16 @@ impl<'c, 'a> Builder<'c, 'a> {
             attrs.push(("size".into(), text));
         }
         attrs.sort_by(|a, b| a.0.cmp(&b.0));
+        if let Some((_, mat)) = attrs.iter().find(|(n, _)| n == "material") {
+            let mat = mat.clone();
+            self.want(
+                elem.pos,
+                path,
+                "material",
+                super::refs::RefKind::Material,
+                &mat,
+            );
+        }
         r.finish();
         let id = self.model.sites.len();
         self.model.sites.push(Site {
@@ -794,6 +813,20 @@ impl<'c, 'a> Builder<'c, 'a> {
             .into_iter()
             .filter(|(n, _)| n != "quat" && !ORIENTATIONS.contains(&n.as_str()))
             .collect();
+        if let Some((_, t)) = attrs.iter().find(|(n, _)| n == "target") {
+            let t = t.clone();
+            self.want(elem.pos, path, "target", super::refs::RefKind::Body, &t);
+        }
+        if let Some((_, mat)) = attrs.iter().find(|(n, _)| n == "material") {
+            let mat = mat.clone();
+            self.want(
+                elem.pos,
+                path,
+                "material",
+                super::refs::RefKind::Material,
+                &mat,
+            );
+        }
         if let Some(q) = quat {
             attrs.push((
                 "quat".into(),

@@ -7,6 +7,7 @@ mod actuator;
 mod asset;
 mod body;
 mod options;
+mod refs;
 
 use std::collections::HashMap;
 
@@ -84,6 +85,10 @@ pub(crate) struct Builder<'c, 'a> {
     pub late_top_level: Vec<RawElement>,
     /// Data reused by a recompilation.
     pub reuse: Reuse,
+    /// Names to resolve at the end (materials, textures, sensor objects, camera targets).
+    pub pending_refs: Vec<refs::PendingRef>,
+    /// `<keyframe>` sections (sizes are checked at the end).
+    pub keyframes: Vec<(Element, String)>,
 }
 
 /// Compiles a loaded element tree.
@@ -108,10 +113,15 @@ pub(crate) fn compile(
         flag_passthrough: Vec::new(),
         late_top_level: Vec::new(),
         reuse,
+        pending_refs: Vec::new(),
+        keyframes: Vec::new(),
     };
     b.run(root);
     let model = b.model;
-    let errors = ctx.diags.into_inner();
+    let mut errors = ctx.diags.into_inner();
+    // Document order (some checks run at the end).
+    let file_index = |label: &str| sources.files.iter().position(|f| f.label == label);
+    errors.sort_by_key(|d| (file_index(&d.file), d.line, d.column));
     if errors.is_empty() {
         Ok(model)
     } else {
@@ -265,7 +275,10 @@ impl<'c, 'a> Builder<'c, 'a> {
             "size" | "visual" | "statistic" | "custom" => {
                 self.model.passthrough.top_level.push(raw(elem));
             }
-            "keyframe" => self.late_top_level.push(raw(elem)),
+            "keyframe" => {
+                self.late_top_level.push(raw(elem));
+                self.keyframes.push((elem.clone(), path.to_string()));
+            }
             "default" => {
                 let ctx = self.ctx;
                 self.defaults.read_section(ctx, elem, path);
@@ -293,19 +306,7 @@ impl<'c, 'a> Builder<'c, 'a> {
                 }
             }
             "actuator" => self.actuators(elem, path),
-            "sensor" => {
-                for a in &elem.attrs {
-                    self.ctx.error(
-                        a.pos,
-                        path,
-                        format!("unknown attribute '{}' on <sensor>", a.name),
-                    );
-                }
-                self.model
-                    .passthrough
-                    .sensors
-                    .extend(elem.children.iter().map(raw));
-            }
+            "sensor" => self.sensors(elem, path),
             _ => {}
         }
     }
@@ -454,6 +455,7 @@ impl<'c, 'a> Builder<'c, 'a> {
         }
         self.check_bodies();
         self.check_finite();
+        self.check_refs();
     }
 
     /// Backstop: every compiled number is finite and within the range the loader accepts as
