@@ -100,10 +100,31 @@ fn draw_lines(path: &Path, axes: &Axes, series: &[Series]) -> std::result::Resul
         .y_label_area_size(70)
         .build_cartesian_2d(x0..x1, y0..y1)
         .map_err(|e| e.to_string())?;
+    // whole numbers (generations) get whole ticks; large ranges (steps) are written in k
+    let integral = series
+        .iter()
+        .flat_map(|s| s.points.iter())
+        .all(|p| p.0.fract() == 0.0);
+    let x_fmt = move |x: &f64| {
+        if x1 - x0 >= 5_000.0 {
+            format!("{:.0}k", x / 1e3)
+        } else if integral {
+            format!("{x:.0}")
+        } else {
+            format!("{x:.2}")
+        }
+    };
+    let x_labels = if integral && x1 - x0 <= 20.0 {
+        (x1 - x0) as usize + 1
+    } else {
+        10
+    };
     chart
         .configure_mesh()
         .x_desc(axes.x.as_str())
         .y_desc(axes.y.as_str())
+        .x_labels(x_labels)
+        .x_label_formatter(&x_fmt)
         .label_style((FAMILY, 14))
         .light_line_style(RGBColor(235, 235, 235))
         .draw()
