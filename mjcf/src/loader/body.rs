@@ -595,6 +595,7 @@ impl<'c, 'a> Builder<'c, 'a> {
                 None => r.error(Some("fromto"), "the fromto points are (nearly) the same"),
             }
         }
+        let errors_before = self.ctx.diags.borrow().len();
         let nsize = match kind {
             GeomKind::Plane | GeomKind::HField => 0,
             GeomKind::Sphere => 1,
@@ -629,7 +630,10 @@ impl<'c, 'a> Builder<'c, 'a> {
             size = [hs[0], hs[1], 0.25 * hs[2] + 0.5 * hs[3]];
         }
         let b = &self.model.bodies[body];
-        let infer = body > 0
+        // No mass from a geom whose sizes were just rejected (it would only add noise).
+        let sizes_ok = self.ctx.diags.borrow().len() == errors_before;
+        let infer = sizes_ok
+            && body > 0
             && (!b.explicit_inertial || self.settings.inertia_from_geom == InertiaFromGeom::True)
             && (0..=5).contains(&group);
         let mut mass = 0.0;
