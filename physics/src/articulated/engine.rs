@@ -15,7 +15,7 @@ use super::collision::{ContactPoint, PairTable, Scene};
 use super::constraint::{self, InvWeights, JacScratch, RowKind, Rows};
 use super::data::Data;
 use super::forces;
-use super::integrator::{RK4_A, RK4_B, integrate_pos};
+use super::integrator::{RK4_A, RK4_B, integrate_pos, tangent_velocity};
 use super::kinematics;
 use super::layout::{Layout, NONE};
 use super::mass_matrix;
@@ -75,7 +75,8 @@ pub struct ArticulatedSim {
     // RK4 buffers
     x0_qpos: Vec<f64>,
     x0_qvel: Vec<f64>,
-    stage_qvel: [Vec<f64>; 4],
+    /// RKMK tangent velocities of the stages.
+    stage_k: [Vec<f64>; 4],
     stage_qacc: [Vec<f64>; 4],
     dx_vel: Vec<f64>,
     dx_acc: Vec<f64>,
@@ -128,7 +129,7 @@ impl ArticulatedSim {
             energy: Energy::default(),
             x0_qpos: vec![0.0; lay.nq],
             x0_qvel: vec![0.0; nv],
-            stage_qvel: std::array::from_fn(|_| vec![0.0; nv]),
+            stage_k: std::array::from_fn(|_| vec![0.0; nv]),
             stage_qacc: std::array::from_fn(|_| vec![0.0; nv]),
             dx_vel: vec![0.0; nv],
             dx_acc: vec![0.0; nv],
@@ -415,12 +416,12 @@ impl ArticulatedSim {
         let t0 = self.d.time;
         self.x0_qpos.copy_from_slice(&self.d.qpos);
         self.x0_qvel.copy_from_slice(&self.d.qvel);
-        self.stage_qvel[0].copy_from_slice(&self.d.qvel);
+        self.stage_k[0].copy_from_slice(&self.d.qvel);
         self.stage_qacc[0].copy_from_slice(&self.d.qacc);
         for i in 1..4 {
             let a = RK4_A[i - 1];
             for k in 0..nv {
-                self.dx_vel[k] = a * self.stage_qvel[i - 1][k];
+                self.dx_vel[k] = a * self.stage_k[i - 1][k];
                 self.dx_acc[k] = a * self.stage_qacc[i - 1][k];
             }
             self.d.qpos.copy_from_slice(&self.x0_qpos);
@@ -432,14 +433,15 @@ impl ArticulatedSim {
             self.forward_pos()?;
             self.forward_vel();
             self.forward_acc(ctrl)?;
-            self.stage_qvel[i].copy_from_slice(&self.d.qvel);
+            let (dx, k_i) = (&self.dx_vel, &mut self.stage_k[i]);
+            tangent_velocity(&self.lay, dx, h, &self.d.qvel, k_i);
             self.stage_qacc[i].copy_from_slice(&self.d.qacc);
         }
         for k in 0..nv {
             let mut v = 0.0;
             let mut a = 0.0;
             for (j, b) in RK4_B.iter().enumerate() {
-                v += b * self.stage_qvel[j][k];
+                v += b * self.stage_k[j][k];
                 a += b * self.stage_qacc[j][k];
             }
             self.dx_vel[k] = v;

@@ -1,13 +1,15 @@
 //! Time integration in MuJoCo's way: `qpos ⊕ h·v` per joint (free: world-frame translation and
 //! a body-frame rotation of the normalised quaternion; ball: rotation; hinge/slide: sum), the
-//! semi-implicit Euler update with implicit DoF damping, and the classic RK4 tableau with
-//! MuJoCo's stage structure (stage states are `X₀ ⊕ h·Σ aᵢⱼ Fⱼ`, the final update uses
-//! `b = (1/6, 1/3, 1/3, 1/6)` on both the stage velocities and accelerations).
+//! semi-implicit Euler update with implicit DoF damping, and MuJoCo 4's RK4: the classic
+//! tableau (`a = (½, ½, 1)`, `b = (1/6, 1/3, 1/3, 1/6)`) in Runge–Kutta–Munthe-Kaas form, where
+//! the stage positions are `X₀ ⊕ h·aᵢ Kᵢ₋₁` and the tangent velocities `K` of ball and free
+//! rotations are the stage angular velocities mapped through `dexp⁻¹` of the stage's rotation
+//! increment ([`tangent_velocity`]); translations, hinges and slides use the stage velocities.
 
 use mjcf::JointKind;
 
 use super::layout::Layout;
-use super::spatial::quat_integrate;
+use super::spatial::{dexp_inv, quat_integrate};
 
 /// RK4 stage weights: stage `i` (1..=3) is `X₀ + h·A[i−1]·F_{i−1}`.
 pub const RK4_A: [f64; 3] = [0.5, 0.5, 1.0];
@@ -34,5 +36,21 @@ pub fn integrate_pos(lay: &Layout, qpos: &mut [f64], qvel: &[f64], dt: f64) {
             }
             JointKind::Hinge | JointKind::Slide => qpos[qa] += dt * qvel[da],
         }
+    }
+}
+
+/// RKMK tangent velocity of a stage: `qvel` with the rotational DoFs of ball and free joints
+/// replaced by `dexp⁻¹(θ, ω)`, where `θ = h·dx` is the stage's increment from `X₀`.
+pub fn tangent_velocity(lay: &Layout, dx: &[f64], h: f64, qvel: &[f64], out: &mut [f64]) {
+    out.copy_from_slice(qvel);
+    for jt in &lay.jnt {
+        let r = match jt.kind {
+            JointKind::Free => jt.dadr + 3,
+            JointKind::Ball => jt.dadr,
+            JointKind::Hinge | JointKind::Slide => continue,
+        };
+        let theta = [h * dx[r], h * dx[r + 1], h * dx[r + 2]];
+        let w = [qvel[r], qvel[r + 1], qvel[r + 2]];
+        out[r..r + 3].copy_from_slice(&dexp_inv(theta, w));
     }
 }

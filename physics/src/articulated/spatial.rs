@@ -220,6 +220,22 @@ pub fn quat_integrate(q: &mut Q4, vel: V3, scale: f64) {
     *q = quat_mul(*q, qrot);
 }
 
+/// Inverse of the right-trivialised differential of the exponential map on SO(3):
+/// `ω + ½ θ × ω + c(|θ|) θ × (θ × ω)` with `c(t) = (1 − (t/2)·cot(t/2))/t²`. The rate of the
+/// rotation vector `θ` of `q₀ ⊗ exp(θ)` when the body angular velocity is `ω`.
+pub fn dexp_inv(theta: V3, w: V3) -> V3 {
+    let t2 = dot3(theta, theta);
+    let c = if t2 < 1e-8 {
+        // series: 1/12 + t²/720 + t⁴/30240
+        1.0 / 12.0 + t2 / 720.0 + t2 * t2 / 30240.0
+    } else {
+        let t = t2.sqrt();
+        (1.0 - 0.5 * t / (0.5 * t).tan()) / t2
+    };
+    let a = cross3(theta, w);
+    add3(add_scl3(w, a, 0.5), scl3(cross3(theta, a), c))
+}
+
 /// Rotation vector (axis · angle, angle in (−π, π]) of a unit quaternion.
 pub fn quat_to_rotvec(q: Q4) -> V3 {
     let mut axis = [q[1], q[2], q[3]];

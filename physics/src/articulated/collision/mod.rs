@@ -299,9 +299,35 @@ fn bounds_overlap(s: &Scene, g1: usize, g2: usize, reach: f64) -> bool {
         _ => {
             let d = sub3(s.xpos[g1], s.xpos[g2]);
             let r = a.rbound + b.rbound + reach;
-            dot3(d, d) <= r * r
+            if dot3(d, d) > r * r {
+                return false;
+            }
+            // a box (large terrain blocks): distance from the other geom's bounding sphere
+            if b.kind == GeomKind::Box {
+                return sphere_box_overlap(
+                    s.xpos[g1],
+                    a.rbound + reach,
+                    s.xpos[g2],
+                    &s.xmat[g2],
+                    b.size,
+                );
+            }
+            true
         }
     }
+}
+
+/// Whether a sphere (`c`, `r`) reaches a box (`bpos`, `bmat`, half-sizes `h`).
+fn sphere_box_overlap(c: V3, r: f64, bpos: V3, bmat: &M3, h: V3) -> bool {
+    let l = mat_t_vec(bmat, sub3(c, bpos));
+    let mut d2 = 0.0;
+    for k in 0..3 {
+        let e = l[k].abs() - h[k];
+        if e > 0.0 {
+            d2 += e * e;
+        }
+    }
+    d2 <= r * r
 }
 
 /// Completes a contact frame from its normal and optional first tangent (MuJoCo's
