@@ -42,7 +42,7 @@ enum Command {
     /// Retrain a run's top designs from scratch over several seeds.
     Final(cmd::final_eval::Args),
     /// Compare operators under the same evaluation budget.
-    Experiment(cmd::experiment::Args),
+    Experiment(Box<cmd::experiment::Args>),
     /// Write plots, morphology pictures and a Markdown report for a run.
     Report(cmd::report::Args),
     /// Write a self-contained HTML viewer for a run, a robot or a trajectory.
@@ -50,6 +50,7 @@ enum Command {
 }
 
 fn main() -> ExitCode {
+    restore_default_sigpipe();
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Check(args) => cmd::check::run(args),
@@ -64,7 +65,7 @@ fn main() -> ExitCode {
         Command::Diversity(args) => cmd::diversity::run(args),
         Command::Evolve(args) => cmd::evolve::run(args),
         Command::Final(args) => cmd::final_eval::run(args),
-        Command::Experiment(args) => cmd::experiment::run(args),
+        Command::Experiment(args) => cmd::experiment::run(*args),
         Command::Report(args) => cmd::report::run(args),
         Command::View(args) => cmd::view::run(args),
     };
@@ -77,6 +78,18 @@ fn main() -> ExitCode {
             eprintln!("error: {err:#}");
             ExitCode::from(2)
         }
+    }
+}
+
+/// Rust ignores SIGPIPE, so `println!` panics when stdout is a closed pipe
+/// (`morphogen canon x.xml | head`). Command-line tools conventionally die quietly instead;
+/// restoring the default action does that for every subcommand at once.
+fn restore_default_sigpipe() {
+    #[cfg(unix)]
+    // SAFETY: called first thing in `main`, before any thread exists; installing SIG_DFL for
+    // SIGPIPE has no other effect on the process.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
     }
 }
 
