@@ -1,17 +1,17 @@
 //! One module per subcommand; each exposes `Args` (clap) and `run`.
 
-pub mod check;
-pub mod canon;
-pub mod tree;
-pub mod crosscheck;
 pub mod bench;
-pub mod rollout;
-pub mod train;
-pub mod eval;
-pub mod ted;
+pub mod canon;
+pub mod check;
+pub mod crosscheck;
 pub mod diversity;
+pub mod eval;
 pub mod evolve;
-pub mod final_eval;
 pub mod experiment;
+pub mod final_eval;
 pub mod report;
+pub mod rollout;
+pub mod ted;
+pub mod train;
+pub mod tree;
 pub mod view;
