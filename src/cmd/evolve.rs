@@ -1,7 +1,8 @@
-//! `morphogen evolve`: runs (or resumes) an evolution and prints where its results are. All
-//! the work is in the `evolution` crate; this file maps flags onto
-//! [`evolution::EvolutionConfig`], draws the progress bar, and serves evaluation requests when
-//! the engine starts this binary as a worker (`--eval-worker`).
+//! `morphogen evolve`: runs (or resumes) an evolution and prints where its results are (with
+//! `--operator llm`, also the call log's request and token totals). All the work is in the
+//! `evolution` crate; this file maps flags onto [`evolution::EvolutionConfig`], draws the
+//! progress bar, and serves evaluation requests when the engine starts this binary as a worker
+//! (`--eval-worker`).
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -298,6 +299,22 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             best.operator,
             best.fitness.unwrap_or(f64::NAN),
             seed_best
+        );
+    }
+    if engine.config().operator == OperatorKind::Llm {
+        // totals over the whole log, so a resumed run counts the calls made before the resume
+        let log = engine.dir().root().join("llm_calls.jsonl");
+        let t = llm::CallLog::open(&log)
+            .with_context(|| format!("reading the LLM call log {}", log.display()))?
+            .totals();
+        println!(
+            "LLM: {} calls, {} HTTP attempts ({} failed), {} prompt + {} completion tokens ({} reasoning); every call in {dir}/llm_calls.jsonl",
+            t.calls,
+            t.attempts,
+            t.failed_attempts,
+            t.prompt_tokens,
+            t.completion_tokens,
+            t.reasoning_tokens
         );
     }
     println!("results in {dir}/: best.xml, individuals.jsonl, generations.csv, best/, policies/");

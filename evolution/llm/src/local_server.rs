@@ -6,7 +6,7 @@
 //! the process, and the script itself exits if its parent dies, so no server outlives its user.
 //! Where the interpreter is: the environment variable `MORPHOGEN_PYTHON` ([`python_from_env`]).
 
-use std::collections::VecDeque;
+use std::collections::{BTreeMap, VecDeque};
 use std::io::{BufRead, BufReader};
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
@@ -74,6 +74,9 @@ pub enum LocalServerError {
     /// `MORPHOGEN_PYTHON` is unset where it is required.
     #[error("{0}")]
     NoPython(String),
+    /// `GET /metrics` failed.
+    #[error("cannot read the llama.cpp server's /metrics: {0}")]
+    Metrics(String),
 }
 
 /// How to start the server.
@@ -116,6 +119,7 @@ impl Default for LocalServerConfig {
 pub struct LocalServer {
     child: Child,
     base_url: String,
+    api_key: Option<ApiKey>,
     stderr: Arc<Mutex<VecDeque<String>>>,
 }
 
@@ -187,6 +191,7 @@ impl LocalServer {
         let mut server = Self {
             child,
             base_url: String::new(),
+            api_key: config.api_key.clone(),
             stderr,
         };
         let deadline = Instant::now() + Duration::from_secs_f64(config.startup_timeout_s);
@@ -248,6 +253,32 @@ impl LocalServer {
         &self.base_url
     }
 
+    /// The server's counters from `GET /metrics` (Prometheus text), by name, e.g.
+    /// `llamacpp:tokens_predicted_total` (completion tokens generated),
+    /// `llamacpp:prompt_tokens_total` and `llamacpp:prompt_tokens_cached_total` (prompt tokens
+    /// evaluated and reused from the cache): what the server itself saw, to compare with a call
+    /// log. The script starts the server with the metrics endpoint on.
+    pub fn metrics(&self) -> Result<BTreeMap<String, f64>, LocalServerError> {
+        let err = |e: &dyn std::fmt::Display| LocalServerError::Metrics(e.to_string());
+        let root = self.base_url.trim_end_matches("/v1");
+        let mut request = reqwest::blocking::Client::builder()
+            .no_proxy()
+            .timeout(Duration::from_secs(10))
+            .build()
+            .map_err(|e| err(&e))?
+            .get(format!("{root}/metrics"));
+        if let Some(key) = &self.api_key {
+            // the server guards /metrics with its API key too
+            request = request.bearer_auth(key.expose());
+        }
+        let text = request
+            .send()
+            .and_then(|r| r.error_for_status())
+            .and_then(|r| r.text())
+            .map_err(|e| err(&e))?;
+        Ok(parse_metrics(&text))
+    }
+
     /// The server's process id.
     pub fn pid(&self) -> u32 {
         self.child.id()
@@ -267,6 +298,21 @@ impl Drop for LocalServer {
         let _ = self.child.kill();
         let _ = self.child.wait();
     }
+}
+
+/// `name value` lines of the Prometheus text format (comments and unparsable lines skipped; the
+/// server's counters carry no labels or timestamps). Hand-written: two fields per line do not
+/// need a Prometheus client crate.
+fn parse_metrics(text: &str) -> BTreeMap<String, f64> {
+    text.lines()
+        .filter(|l| !l.starts_with('#'))
+        .filter_map(|l| {
+            let mut fields = l.split_whitespace();
+            let name = fields.next()?;
+            let value = fields.next()?.parse().ok()?;
+            Some((name.to_string(), value))
+        })
+        .collect()
 }
 
 /// Write a random-weights GGUF to `out` with `python` (which needs `gguf==0.19.0`).
@@ -319,4 +365,24 @@ pub fn find_smollm2(python: &Path) -> Option<PathBuf> {
     }
     let venv = python.parent()?.parent()?;
     Some(venv.join("models").join(SMOLLM2_FILE)).filter(|p| p.is_file())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn metrics_text_is_parsed_into_counters() {
+        let m = parse_metrics(
+            "# HELP llamacpp:prompt_tokens_total Number of prompt tokens processed\n\
+             # TYPE llamacpp:prompt_tokens_total counter\n\
+             llamacpp:prompt_tokens_total 18253\n\
+             llamacpp:prompt_seconds_total 1.80323\n\
+             garbage\n\
+             llamacpp:bad x\n",
+        );
+        assert_eq!(m.len(), 2, "{m:?}");
+        assert_eq!(m["llamacpp:prompt_tokens_total"], 18253.0);
+        assert_eq!(m["llamacpp:prompt_seconds_total"], 1.80323);
+    }
 }
