@@ -366,8 +366,8 @@ pub enum ActuatorKind {
     General,
 }
 
-/// A motor on a hinge or slide joint: force = gear · clamp(ctrl, ctrlrange), then clamped to
-/// forcerange.
+/// A motor on a hinge or slide joint, as MuJoCo's: actuator force =
+/// clamp(clamp(ctrl, ctrlrange), forcerange) (gain 1), and the joint receives gear × that force.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Actuator {
     /// Name (may be empty).

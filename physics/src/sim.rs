@@ -172,7 +172,8 @@ pub trait Simulator: Send {
     fn energy(&self) -> Energy;
     /// Active contacts after the last step.
     fn contacts(&self) -> &[Contact];
-    /// Actuator forces applied in the last step (nu) (N·m or N).
+    /// Joint-space force of each actuator in the last step (nu) (N·m or N): gear × MuJoCo's
+    /// `actuator_force` (the control clamped to ctrlrange, then to forcerange).
     fn actuator_force(&self) -> &[f64];
 }
 

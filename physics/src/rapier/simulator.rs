@@ -256,13 +256,15 @@ impl RapierSim {
                     act.ctrlrange[1].max(act.ctrlrange[0]),
                 );
             }
-            let mut f = act.gear[0] * c;
+            // MuJoCo's order: forcerange bounds the actuator force (gain 1) before the gear
+            // maps it onto the joint.
             if act.forcelimited {
-                f = f.clamp(
+                c = c.clamp(
                     act.forcerange[0].min(act.forcerange[1]),
                     act.forcerange[1].max(act.forcerange[0]),
                 );
             }
+            let f = act.gear[0] * c;
             self.act_force[a] = f;
             let dof = self.model.joints[act.joint].dof_adr;
             self.qfrc[dof] += f;

@@ -459,11 +459,18 @@ fn ctrlrange_and_forcerange_clamp_the_motor() {
     let mut s = sim(model.clone());
     s.step(&[3.0]).unwrap();
     assert_eq!(s.actuator_force(), &[5.0]);
+    // forcerange bounds the actuator force before the gear (MuJoCo's order): with the
+    // control clamped to -0.5 it does not bind (torque -5) ...
     model.actuators[0].forcelimited = true;
     model.actuators[0].forcerange = [-2.0, 2.0];
+    let mut s = sim(model.clone());
+    s.step(&[-3.0]).unwrap();
+    assert_eq!(s.actuator_force(), &[-5.0]);
+    // ... and without a control range it clamps -3 to -2, then the gear gives -20.
+    model.actuators[0].ctrllimited = false;
     let mut s = sim(model);
     s.step(&[-3.0]).unwrap();
-    assert_eq!(s.actuator_force(), &[-2.0]);
+    assert_eq!(s.actuator_force(), &[-20.0]);
 }
 
 #[test]
