@@ -78,7 +78,7 @@ pub fn canonical_hash(model: &Model) -> String {
 impl Model {
     /// Recompiles an edited model: writes it canonically and loads the text again, so masses,
     /// inertias, COM frames, `fromto`-derived frames, qpos/dof addresses, `qpos0` and
-    /// `nq`/`nv`/`nu` are recomputed with the loader's checks, then runs [`validate`] with
+    /// `nq`/`nv`/`nu` are recomputed with the loader's checks, then runs [`validate()`] with
     /// default options. Height-field data are reused (no files are read).
     ///
     /// Edit rules: body/joint/geom/site/actuator indices and the `children`/`joints`/`geoms`/

@@ -259,15 +259,15 @@ pub enum GeomKind {
     Plane,
     /// Height field; `Geom::hfield` names it.
     HField,
-    /// size = [radius].
+    /// `size` = `[radius]`.
     Sphere,
-    /// size = [radius, half-length] along the frame's z.
+    /// `size` = `[radius, half-length]` along the frame's z.
     Capsule,
-    /// size = [rx, ry, rz].
+    /// `size` = `[rx, ry, rz]`.
     Ellipsoid,
-    /// size = [radius, half-length] along z.
+    /// `size` = `[radius, half-length]` along z.
     Cylinder,
-    /// size = [half x, half y, half z].
+    /// `size` = `[half x, half y, half z]`.
     Box,
 }
 

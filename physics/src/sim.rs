@@ -81,7 +81,7 @@ pub enum SimError {
     NonFinite {
         /// Simulation time when it was detected (s).
         time: f64,
-        /// Which quantity (e.g. "qvel[3] (joint `thigh`)").
+        /// Which quantity (e.g. `qvel[3] (joint thigh)`).
         what: String,
     },
     /// A velocity exceeded [`SimOptions::max_speed`].

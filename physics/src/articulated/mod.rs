@@ -6,10 +6,10 @@
 //! implicit damping and RK4). `docs/physics.md` describes the formulation and where it
 //! differs from MuJoCo.
 //!
-//! Modules: [`spatial`] (small vector algebra), [`layout`] (the compiled model), [`data`]
-//! (per-simulation arrays), [`kinematics`], [`mass_matrix`] (CRBA + sparse factorisation),
-//! [`forces`] (RNE, passive, motors, energy), [`fluid`], [`collision`], [`constraint`],
-//! [`solver`], [`integrator`] and [`engine`] (the [`Simulator`] implementation).
+//! Modules: `spatial` (small vector algebra), `layout` (the compiled model), `data`
+//! (per-simulation arrays), `kinematics`, `mass_matrix` (CRBA + sparse factorisation),
+//! `forces` (RNE, passive, motors, energy), `fluid`, `collision`, `constraint`,
+//! `solver`, `integrator` and `engine` (the [`Simulator`] implementation).
 
 // The numeric kernels below index several parallel arrays (rows, DoFs, bodies) with one loop
 // variable; iterator chains would obscure them, so this lint is off for the backend.

@@ -5,7 +5,7 @@
 //! parallel. Each task is a small definition module ([`hopper`], [`ant`], [`swimmer`], [`gap`]:
 //! the task's own numbers, from Transform2Act); the shared machinery is split by concern:
 //! [`robot`] (which robots a task accepts and their graph layout), [`terrain`] (the world and
-//! the gap terrain), [`observation`], [`reward`], [`termination`], [`reset`], [`env`] (the one
+//! the gap terrain), [`observation`], [`reward`], [`termination`], [`reset`], [`env`](mod@env) (the one
 //! `Task` implementation), [`starting`] (the starting robots) and [`trajectory`] (recorded
 //! rollouts). `docs/tasks.md` describes every rule and feature.
 
