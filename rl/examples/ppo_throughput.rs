@@ -1,13 +1,14 @@
 //! PPO end-to-end throughput against the pure physics rate of the same robot (BENCHMARKS.md).
 //!
-//! `cargo run --release -p morphogen-rl --example ppo_throughput -- TASK XML POLICY BACKEND`
+//! `cargo run --release -p morphogen-rl --example ppo_throughput -- TASK XML POLICY BACKEND [CONFIG]`
 //!
 //! 1. physics: the same `VecEnv` (num_envs environments, all cores) stepped with uniform random
 //!    actions for 16 384 steps, no policy;
 //! 2. PPO: default `PpoConfig` training for 16 iterations (32 768 steps), timed over rollout +
 //!    update (no evaluation);
 //!
-//! and prints both rates and their ratio.
+//! and prints both rates and their ratio. CONFIG is a JSON object of `PpoConfig` overrides (a
+//! file or inline; `-` or absent = the defaults).
 
 use std::sync::Arc;
 use std::time::Instant;
@@ -19,15 +20,18 @@ use rl::{Flow, Policy, PolicyKind, PpoConfig, RobotSetup, Trainer};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let args: Vec<String> = std::env::args().collect();
-    if args.len() != 5 {
-        return Err("usage: ppo_throughput TASK XML POLICY BACKEND".into());
+    if !(5..=6).contains(&args.len()) {
+        return Err("usage: ppo_throughput TASK XML POLICY BACKEND [CONFIG.json|-]".into());
     }
     let task: TaskKind = args[1].parse()?;
     let model = Arc::new(mjcf::parse_file(&args[2])?);
     let kind: PolicyKind = args[3].parse()?;
     let backend: Backend = args[4].parse()?;
     let robot = RobotSetup::new(task, model, backend);
-    let config = PpoConfig::default();
+    let config: PpoConfig = match args.get(5).map(String::as_str) {
+        None | Some("-") => PpoConfig::default(),
+        Some(a) => serde_json::from_str(&std::fs::read_to_string(a).unwrap_or_else(|_| a.into()))?,
+    };
 
     let mut env = robot.pool(config.num_envs, 1)?;
     let nu = env.spec().action_dim;

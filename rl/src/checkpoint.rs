@@ -27,6 +27,10 @@ pub const FORMAT: &str = "morphogen-rl-checkpoint";
 /// Current format version.
 pub const VERSION: u32 = 1;
 
+/// `PpoConfig` options added after format version 1 was fixed: a checkpoint whose config
+/// lacks one was written before it existed, with the option off.
+const LEGACY_OFF: [&str; 2] = ["gnn_root_input", "gnn_shared_trunk"];
+
 /// Everything about a checkpoint except the weights.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct CheckpointMeta {
@@ -124,10 +128,21 @@ impl Checkpoint {
     pub fn load_meta(dir: impl AsRef<Path>) -> Result<CheckpointMeta> {
         let path = dir.as_ref().join(META_FILE);
         let text = std::fs::read_to_string(&path).map_err(io_err(&path))?;
-        let meta: CheckpointMeta = serde_json::from_str(&text).map_err(|source| RlError::Json {
+        let json_err = |source| RlError::Json {
             path: path.clone(),
             source,
-        })?;
+        };
+        let mut value: serde_json::Value = serde_json::from_str(&text).map_err(json_err)?;
+        if let Some(config) = value.get_mut("config").and_then(|c| c.as_object_mut()) {
+            // Written before these graph options existed: keep the architecture it had then
+            // (the current defaults may differ).
+            for option in LEGACY_OFF {
+                config
+                    .entry(option)
+                    .or_insert(serde_json::Value::Bool(false));
+            }
+        }
+        let meta: CheckpointMeta = serde_json::from_value(value).map_err(json_err)?;
         if meta.format != FORMAT {
             return Err(RlError::Weights {
                 path,

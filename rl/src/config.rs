@@ -121,6 +121,14 @@ pub struct PpoConfig {
     pub mlp_layers: usize,
     /// Message-passing rounds of the graph policy (default: 3).
     pub gnn_rounds: usize,
+    /// Graph policy: every node's input also carries the root node's (normalised) features, so
+    /// each joint sees the torso's height, orientation and velocities directly instead of
+    /// only after `depth` rounds of message passing. Off by default: on the gym hopper (graph
+    /// policy, 3 seeds, 150 k steps) it was not clearly better (BENCHMARKS.md) (default: false).
+    pub gnn_root_input: bool,
+    /// Graph policy: actor and critic share one message-passing trunk (heads stay separate)
+    /// instead of each having its own (default: false).
+    pub gnn_shared_trunk: bool,
     /// Hidden non-linearity (default: tanh).
     pub activation: Activation,
 }
@@ -153,6 +161,8 @@ impl Default for PpoConfig {
             hidden_size: 64,
             mlp_layers: 2,
             gnn_rounds: 3,
+            gnn_root_input: false,
+            gnn_shared_trunk: false,
             activation: Activation::Tanh,
         }
     }

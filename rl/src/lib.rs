@@ -8,6 +8,7 @@ pub mod checkpoint;
 pub mod config;
 pub mod error;
 pub mod evaluate;
+pub mod fused;
 pub mod init;
 pub mod metrics;
 pub mod nets;

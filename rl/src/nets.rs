@@ -36,20 +36,18 @@ impl Dense {
 
     /// Applies the layer to `[rows, in]`.
     pub fn forward(&self, x: Tensor<2>) -> Tensor<2> {
-        x.matmul(self.weight.val()) + self.bias.val().unsqueeze::<2>()
+        burn::tensor::module::linear(x, self.weight.val(), Some(self.bias.val()))
     }
 }
 
 /// Applies `act` elementwise.
 ///
-/// `tanh` is computed as `2·σ(2x) − 1`: the same function, but flex evaluates `σ` with `expf`,
-/// while its `tanh` calls libm's `tanhf` (→ `expm1f`), which profiling showed to be ~half of all
-/// PPO time (forward and backward) on the MLP.
+/// `tanh` is our fused op ([`crate::fused::tanh`]: one vectorised loop forward, `g·(1 − y²)`
+/// backward): flex's own `tanh` calls libm's scalar `tanhf` and `2·σ(2x) − 1` its scalar
+/// `expf`, which profiling showed to dominate PPO time on these small networks.
 fn apply(act: Activation, x: Tensor<2>) -> Tensor<2> {
     match act {
-        Activation::Tanh => activation::sigmoid(x.mul_scalar(2.0))
-            .mul_scalar(2.0)
-            .sub_scalar(1.0),
+        Activation::Tanh => crate::fused::tanh(x),
         Activation::Relu => activation::relu(x),
     }
 }
@@ -90,6 +88,12 @@ fn stack(
     }
     v.push(Dense::new(width, out, out_gain, rng, device));
     v
+}
+
+/// Width of a graph network's node rows: the node's features, plus the root's when
+/// `root_input` is set.
+pub fn graph_input_dim(node_dim: usize, root_input: bool) -> usize {
+    if root_input { 2 * node_dim } else { node_dim }
 }
 
 /// Gain of the policy-mean output layer (small, so initial actions are near zero).
@@ -159,25 +163,25 @@ impl MlpNet {
 /// Per-node encoder plus `rounds` message-passing layers with shared weights.
 #[derive(Module, Debug)]
 pub struct GnnTrunk {
-    /// `node_dim → D`.
+    /// `input_dim → D`.
     pub encoder: Dense,
     /// One layer per round: `[h, mean of children, parent] (3D) → D`.
     pub rounds: Vec<Dense>,
 }
 
 impl GnnTrunk {
-    fn new(node_dim: usize, cfg: &PpoConfig, rng: &mut ChaCha8Rng, device: &Device) -> Self {
+    fn new(input_dim: usize, cfg: &PpoConfig, rng: &mut ChaCha8Rng, device: &Device) -> Self {
         let d = cfg.hidden_size;
         let g = std::f64::consts::SQRT_2;
         GnnTrunk {
-            encoder: Dense::new(node_dim, d, g, rng, device),
+            encoder: Dense::new(input_dim, d, g, rng, device),
             rounds: (0..cfg.gnn_rounds)
                 .map(|_| Dense::new(3 * d, d, g, rng, device))
                 .collect(),
         }
     }
 
-    /// `x: [N·B, node_dim]` (node-major) → node embeddings `[N·B, D]`.
+    /// `x: [N·B, input_dim]` (node-major) → node embeddings `[N·B, D]`.
     fn forward(
         &self,
         x: Tensor<2>,
@@ -270,8 +274,8 @@ pub struct GraphNet {
     pub actor: GnnTrunk,
     /// Per-node action head `D → D → MAX_ACTUATORS_PER_NODE`.
     pub actor_head: Vec<Dense>,
-    /// Critic trunk.
-    pub critic: GnnTrunk,
+    /// Critic trunk (`None`: the critic reads the actor's trunk).
+    pub critic: Option<GnnTrunk>,
     /// Value head on `[root, mean over nodes]` (`2D → D → 1`).
     pub value_head: Vec<Dense>,
     /// Log-std per head slot `[MAX_ACTUATORS_PER_NODE]`.
@@ -282,13 +286,15 @@ pub struct GraphNet {
 }
 
 impl GraphNet {
-    /// A fresh network for `node_dim` features per node.
+    /// A fresh network for `node_dim` features per node (doubled when the root's features
+    /// are appended to every node, [`PpoConfig::gnn_root_input`]).
     pub fn new(node_dim: usize, cfg: &PpoConfig, rng: &mut ChaCha8Rng, device: &Device) -> Self {
         let d = cfg.hidden_size;
         let s = MAX_ACTUATORS_PER_NODE;
-        let actor = GnnTrunk::new(node_dim, cfg, rng, device);
+        let input_dim = graph_input_dim(node_dim, cfg.gnn_root_input);
+        let actor = GnnTrunk::new(input_dim, cfg, rng, device);
         let actor_head = stack(d, d, 1, s, POLICY_OUT_GAIN, rng, device);
-        let critic = GnnTrunk::new(node_dim, cfg, rng, device);
+        let critic = (!cfg.gnn_shared_trunk).then(|| GnnTrunk::new(input_dim, cfg, rng, device));
         let value_head = stack(2 * d, d, 1, 1, 1.0, rng, device);
         GraphNet {
             actor,
@@ -300,12 +306,12 @@ impl GraphNet {
         }
     }
 
-    /// Features per node the network was built for.
-    pub fn node_dim(&self) -> usize {
+    /// Inputs per node row the network was built for.
+    pub fn input_dim(&self) -> usize {
         self.actor.encoder.weight.lazy_shape()[0]
     }
 
-    /// `x: [N·B, node_dim]` node-major → (mean `[B, nu]`, log-std `[nu]`, value `[B]`).
+    /// `x: [N·B, input_dim]` node-major → (mean `[B, nu]`, log-std `[nu]`, value `[B]`).
     pub fn forward(
         &self,
         x: Tensor<2>,
@@ -316,6 +322,10 @@ impl GraphNet {
         let n = tree.n_nodes;
         let nu = tree.actuator_slot.len();
         let ha = self.actor.forward(x.clone(), tree, batch, self.act);
+        let hc = match &self.critic {
+            Some(critic) => critic.forward(x, tree, batch, self.act),
+            None => ha.clone(),
+        };
         let head = run_stack(&self.actor_head, self.act, ha); // [N·B, S]
         let flat = head.reshape([n * batch * MAX_ACTUATORS_PER_NODE]);
         let mean = flat
@@ -323,7 +333,6 @@ impl GraphNet {
             .reshape([batch, nu]);
         let log_std = self.log_std.val().select(0, tree.slot_index.clone());
 
-        let hc = self.critic.forward(x, tree, batch, self.act);
         let d = hc.dims()[1];
         let root = hc.clone().slice([0..batch, 0..d]);
         let pooled = hc.reshape([n, batch * d]).mean_dim(0).reshape([batch, d]);

@@ -12,7 +12,7 @@ use rand_chacha::ChaCha8Rng;
 
 use crate::config::{PolicyKind, PpoConfig};
 use crate::error::{Result, RlError};
-use crate::nets::{GraphNet, MlpNet, TreeTensors};
+use crate::nets::{GraphNet, MlpNet, TreeTensors, graph_input_dim};
 use crate::normalizer::RunningMeanStd;
 
 /// The CPU device training runs on (flex with autodiff).
@@ -263,11 +263,19 @@ impl Policy {
             }
             PolicyNet::Graph(net) => {
                 check_graph_spec(spec)?;
-                if spec.graph.node_dim != net.node_dim() {
+                let want = graph_input_dim(spec.graph.node_dim, self.config.gnn_root_input);
+                if want != net.input_dim() {
                     return Err(RlError::Incompatible(format!(
-                        "graph policy takes {} features per node, the task gives {}",
-                        net.node_dim(),
-                        spec.graph.node_dim
+                        "graph policy takes {} inputs per node, the task gives {} ({} features \
+                         per node{})",
+                        net.input_dim(),
+                        want,
+                        spec.graph.node_dim,
+                        if self.config.gnn_root_input {
+                            ", doubled by the root's"
+                        } else {
+                            ""
+                        }
                     )));
                 }
             }
@@ -308,6 +316,7 @@ impl Policy {
             obs_norm: self.obs_norm.clone(),
             clip_obs: self.config.clip_obs,
             normalize: self.config.norm_obs,
+            config: self.config.clone(),
             device,
         }
     }
@@ -335,11 +344,12 @@ pub(crate) fn feature_len(kind: PolicyKind, spec: &EnvSpec) -> usize {
 }
 
 /// Builds the network input from `batch` samples stored one after another in `samples`
-/// (each `feature_len` long): `[B, flat]` for the MLP, node-major `[N·B, node_dim]` for the
-/// graph network.
+/// (each `feature_len` long): `[B, flat]` for the MLP, node-major `[N·B, input_dim]` for the
+/// graph network (see [`graph_rows`]).
 pub(crate) fn input_tensor(
     kind: PolicyKind,
     spec: &EnvSpec,
+    config: &PpoConfig,
     samples: &[f32],
     batch: usize,
     device: &Device,
@@ -351,16 +361,36 @@ pub(crate) fn input_tensor(
         ),
         PolicyKind::Graph => {
             let (n, f) = (spec.graph.n_nodes, spec.graph.node_dim);
-            let mut rows = vec![0.0f32; n * batch * f];
-            for b in 0..batch {
-                for node in 0..n {
-                    let src = &samples[(b * n + node) * f..(b * n + node + 1) * f];
-                    rows[(node * batch + b) * f..(node * batch + b + 1) * f].copy_from_slice(src);
-                }
-            }
-            Tensor::from_data(TensorData::new(rows, [n * batch, f]), device)
+            let (rows, width) = graph_rows(n, f, config.gnn_root_input, samples, batch);
+            Tensor::from_data(TensorData::new(rows, [n * batch, width]), device)
         }
     }
+}
+
+/// Node-major rows of a graph network's input from `batch` samples of `n` nodes × `f`
+/// features: row `node·B + b` holds node `node` of sample `b`, followed (with `root_input`) by
+/// the features of that sample's root node (node 0, the first body below the world). Returns
+/// the rows and their width.
+pub(crate) fn graph_rows(
+    n: usize,
+    f: usize,
+    root_input: bool,
+    samples: &[f32],
+    batch: usize,
+) -> (Vec<f32>, usize) {
+    let w = graph_input_dim(f, root_input);
+    let mut rows = vec![0.0f32; n * batch * w];
+    for b in 0..batch {
+        let sample = &samples[b * n * f..(b + 1) * n * f];
+        for node in 0..n {
+            let dst = &mut rows[(node * batch + b) * w..(node * batch + b + 1) * w];
+            dst[..f].copy_from_slice(&sample[node * f..(node + 1) * f]);
+            if root_input {
+                dst[f..].copy_from_slice(&sample[..f]);
+            }
+        }
+    }
+    (rows, w)
 }
 
 /// Reads a float tensor back into a `Vec<f32>`.
@@ -391,6 +421,7 @@ pub struct Inference {
     obs_norm: RunningMeanStd,
     clip_obs: f64,
     normalize: bool,
+    config: PpoConfig,
     device: Device,
 }
 
@@ -437,7 +468,14 @@ impl Inference {
                 value: Vec::new(),
             });
         }
-        let x = input_tensor(self.kind, &self.spec, samples, batch, &self.device);
+        let x = input_tensor(
+            self.kind,
+            &self.spec,
+            &self.config,
+            samples,
+            batch,
+            &self.device,
+        );
         let (mean, log_std, value) = self.net.forward(x, self.tree.as_ref(), batch);
         Ok(PolicyOutput {
             mean: to_vec(mean)?,
@@ -457,5 +495,46 @@ impl Inference {
             return Err(RlError::NonFinite("policy actions".into()));
         }
         Ok(out.mean)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Two samples of a 3-node tree with 2 features per node; feature value =
+    /// 100·sample + 10·node + feature.
+    fn samples() -> Vec<f32> {
+        let mut v = Vec::new();
+        for b in 0..2 {
+            for node in 0..3 {
+                for k in 0..2 {
+                    v.push((100 * b + 10 * node + k) as f32);
+                }
+            }
+        }
+        v
+    }
+
+    #[test]
+    fn graph_rows_are_node_major() {
+        let (rows, w) = graph_rows(3, 2, false, &samples(), 2);
+        assert_eq!(w, 2);
+        #[rustfmt::skip]
+        let want = [0.0, 1.0,    100.0, 101.0,
+                    10.0, 11.0,  110.0, 111.0,
+                    20.0, 21.0,  120.0, 121.0];
+        assert_eq!(rows, want);
+    }
+
+    #[test]
+    fn graph_rows_with_root_input_append_each_samples_root() {
+        let (rows, w) = graph_rows(3, 2, true, &samples(), 2);
+        assert_eq!(w, 4);
+        #[rustfmt::skip]
+        let want = [0.0, 1.0, 0.0, 1.0,      100.0, 101.0, 100.0, 101.0,
+                    10.0, 11.0, 0.0, 1.0,    110.0, 111.0, 100.0, 101.0,
+                    20.0, 21.0, 0.0, 1.0,    120.0, 121.0, 100.0, 101.0];
+        assert_eq!(rows, want);
     }
 }

@@ -330,7 +330,7 @@ fn shard_gradients(
         ret.push(buffer.returns[i]);
         old_v.push(buffer.values[i]);
     }
-    let x = input_tensor(policy.kind(), policy.spec(), &obs, b, dev);
+    let x = input_tensor(policy.kind(), policy.spec(), policy.config(), &obs, b, dev);
     let actions = Tensor::<2>::from_data(TensorData::new(act, [b, nu]), dev);
     let old_logp = tensor1(old_logp, dev);
     let adv = tensor1(adv.to_vec(), dev);

@@ -32,14 +32,25 @@ fn tempdir(name: &str) -> std::path::PathBuf {
 fn round_trip_preserves_behaviour_and_metadata() {
     let robot = common::planar_tree(4, 1);
     let cfg = common::tiny_config();
-    for kind in [PolicyKind::Graph, PolicyKind::Mlp] {
+    // The graph options flipped from their defaults must survive the round trip too.
+    let flipped = rl::PpoConfig {
+        gnn_root_input: !cfg.gnn_root_input,
+        gnn_shared_trunk: !cfg.gnn_shared_trunk,
+        ..cfg.clone()
+    };
+    for (name, kind, cfg) in [
+        ("graph", PolicyKind::Graph, &cfg),
+        ("mlp", PolicyKind::Mlp, &cfg),
+        ("graph-flipped", PolicyKind::Graph, &flipped),
+    ] {
         let (policy, _) =
-            train_new(&robot, kind, &cfg, 256, 9, &mut |_, _| Ok(Flow::Continue)).expect("trains");
-        let dir = tempdir(kind.name());
+            train_new(&robot, kind, cfg, 256, 9, &mut |_, _| Ok(Flow::Continue)).expect("trains");
+        let dir = tempdir(name);
         Checkpoint::new(policy.clone(), "abc123", 9)
             .save(&dir)
             .expect("saves");
         let loaded = Checkpoint::load(&dir).expect("loads");
+        assert_eq!(&loaded.meta.config, cfg);
         assert_eq!(loaded.meta.policy, kind);
         assert_eq!(loaded.meta.robot_hash, "abc123");
         assert_eq!(loaded.meta.steps_trained, 256);
@@ -50,7 +61,7 @@ fn round_trip_preserves_behaviour_and_metadata() {
         assert_eq!(
             actions_on(&loaded.policy, &robot, 4),
             actions_on(&policy, &robot, 4),
-            "{kind}: loaded policy acts bit-identically"
+            "{name}: loaded policy acts bit-identically"
         );
         let _ = std::fs::remove_dir_all(&dir);
     }
@@ -131,15 +142,69 @@ fn weights_of_another_architecture_are_refused() {
         Ok(Flow::Continue)
     })
     .expect("trains");
+    // Same sizes, but one trunk shared by actor and critic: the weights lack the critic's.
+    let shared = rl::PpoConfig {
+        gnn_shared_trunk: !small.gnn_shared_trunk,
+        ..small.clone()
+    };
+    let (p_shared, _) = train_new(&robot, PolicyKind::Graph, &shared, 128, 1, &mut |_, _| {
+        Ok(Flow::Continue)
+    })
+    .expect("trains");
     let a = tempdir("arch-a");
     let b = tempdir("arch-b");
+    let c = tempdir("arch-c");
     Checkpoint::new(p_small, "", 1).save(&a).expect("saves");
     Checkpoint::new(p_big, "", 1).save(&b).expect("saves");
-    std::fs::copy(b.join("weights.bpk"), a.join("weights.bpk")).expect("copy");
-    let err = Checkpoint::load(&a)
-        .expect_err("mismatched weights")
-        .to_string();
-    assert!(err.contains("do not match"), "{err}");
-    let _ = std::fs::remove_dir_all(&a);
-    let _ = std::fs::remove_dir_all(&b);
+    Checkpoint::new(p_shared, "", 1).save(&c).expect("saves");
+    for other in [&b, &c] {
+        std::fs::copy(other.join("weights.bpk"), a.join("weights.bpk")).expect("copy");
+        let err = Checkpoint::load(&a)
+            .expect_err("mismatched weights")
+            .to_string();
+        assert!(err.contains("do not match"), "{}: {err}", other.display());
+    }
+    for dir in [a, b, c] {
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+}
+
+/// A graph checkpoint written by rl before `gnn_root_input` and `gnn_shared_trunk` existed
+/// (`tests/data/graph_v1_hidden8`: rl at commit cc6a4bb, the hopper start robot, hidden 8,
+/// one round, 256 steps; `graph_v1_hidden8_outputs.json` holds one normalised observation and
+/// what that policy output for it) loads with both options off and acts as it did then.
+#[test]
+fn graph_checkpoint_from_before_the_graph_options_acts_as_it_did() {
+    let data = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/data");
+    let ckpt = Checkpoint::load(data.join("graph_v1_hidden8")).expect("old checkpoint loads");
+    assert!(
+        !ckpt.meta.config.gnn_root_input,
+        "absent field = the old behaviour"
+    );
+    assert!(!ckpt.meta.config.gnn_shared_trunk);
+    let text = std::fs::read_to_string(data.join("graph_v1_hidden8_outputs.json")).expect("read");
+    let want: serde_json::Value = serde_json::from_str(&text).expect("json");
+    let floats = |key: &str| -> Vec<f32> {
+        want[key]
+            .as_array()
+            .expect("array")
+            .iter()
+            .map(|v| v.as_f64().expect("number") as f32)
+            .collect()
+    };
+    let out = ckpt
+        .policy
+        .inference()
+        .forward(&floats("features"), 1)
+        .expect("forward");
+    assert_eq!(out.log_std, floats("log_std"));
+    // Then: tanh as 2·σ(2x) − 1 and matmul + bias; now: the fused tanh (error < 2e-7) and
+    // burn's linear, so equal up to float rounding.
+    for (key, got) in [("mean", &out.mean), ("value", &out.value)] {
+        let old = floats(key);
+        assert_eq!(got.len(), old.len(), "{key}");
+        for (g, o) in got.iter().zip(&old) {
+            assert!((g - o).abs() <= 1e-5 * (1.0 + o.abs()), "{key}: {g} vs {o}");
+        }
+    }
 }

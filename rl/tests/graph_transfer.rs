@@ -62,3 +62,47 @@ fn mlp_policy_refuses_another_tree() {
     let err = evaluate_robot(&policy, &other, 1, 1, 0).expect_err("nor evaluate there");
     assert!(err.to_string().contains("MLP"), "{err}");
 }
+
+/// `gnn_root_input` widens each trunk's encoder by one node's features, `gnn_shared_trunk`
+/// drops the critic's trunk; every combination trains and re-binds to another tree.
+#[test]
+fn graph_options_reshape_the_network_and_still_transfer() {
+    let base = common::planar_tree(4, 1);
+    let other = common::planar_tree(6, 2);
+    let mut tasks = other.tasks(1).expect("task builds");
+    let other_spec = tasks[0].spec().clone();
+    let node_dim = other_spec.graph.node_dim;
+    let tiny = common::tiny_config();
+    let d = tiny.hidden_size;
+    let mut params = std::collections::HashMap::new();
+    for root_input in [false, true] {
+        for shared in [false, true] {
+            let cfg = rl::PpoConfig {
+                gnn_root_input: root_input,
+                gnn_shared_trunk: shared,
+                ..tiny.clone()
+            };
+            let (policy, _) = train_new(&base, PolicyKind::Graph, &cfg, 128, 3, &mut |_, _| {
+                Ok(Flow::Continue)
+            })
+            .expect("trains");
+            params.insert((root_input, shared), policy.num_params());
+            let inference = policy.rebind(&other_spec).expect("re-binds").inference();
+            tasks[0].reset(1).expect("reset");
+            let actions = inference
+                .act_mean(&[tasks[0].observation()])
+                .expect("forward");
+            assert_eq!(actions.len(), 5);
+            assert!(actions.iter().all(|a| a.is_finite()), "{actions:?}");
+        }
+    }
+    // Encoder weight: node_dim·D more per trunk with the root's features.
+    assert_eq!(
+        params[&(true, false)] - params[&(false, false)],
+        2 * node_dim * d
+    );
+    assert_eq!(params[&(true, true)] - params[&(false, true)], node_dim * d);
+    // One trunk (encoder plus rounds) less when shared.
+    let trunk = node_dim * d + d + tiny.gnn_rounds * (3 * d * d + d);
+    assert_eq!(params[&(false, false)] - params[&(false, true)], trunk);
+}
