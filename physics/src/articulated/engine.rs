@@ -6,6 +6,9 @@
 //! state with the last controls, so the derived quantities (poses, COM, energy, contacts with
 //! their forces) describe the current state, and the next step reuses that evaluation as its
 //! first stage when the controls are unchanged (bit for bit the same as recomputing it).
+//! The state is checked (finite, every speed within [`SimOptions::max_speed`]) after every step
+//! and before every RK4 stage is evaluated, so a runaway is reported with its joint even when it
+//! develops within one step.
 
 use std::sync::Arc;
 
@@ -322,6 +325,8 @@ impl ArticulatedSim {
         Ok(())
     }
 
+    /// The state is finite and no velocity exceeds [`SimOptions::max_speed`] (checked after
+    /// every step and before every RK4 stage is evaluated).
     fn check_state(&self) -> Result<(), SimError> {
         let t = self.d.time;
         if let Some(i) = self.d.qpos.iter().position(|v| !v.is_finite()) {
@@ -430,6 +435,11 @@ impl ArticulatedSim {
                 self.d.qvel[k] = self.x0_qvel[k] + h * self.dx_acc[k];
             }
             self.d.time = t0 + h * a;
+            // A runaway can develop within one step (a huge force makes the stage velocities
+            // explode before the end-of-step check sees them); evaluating such a stage fails
+            // in the solver with an error that names nothing, so each stage state is checked
+            // first and the failure is reported with the joint and the stage time.
+            self.check_state()?;
             self.forward_pos()?;
             self.forward_vel();
             self.forward_acc(ctrl)?;
