@@ -14,4 +14,6 @@ pub mod task;
 pub mod tasks;
 
 pub use sim::{Backend, Contact, Energy, SimError, SimOptions, Simulator, build};
-pub use task::{EnvSpec, GraphSpec, MAX_ACTUATORS_PER_NODE, Observation, StepInfo, Task, TaskKind, Transition};
+pub use task::{
+    EnvSpec, GraphSpec, MAX_ACTUATORS_PER_NODE, Observation, StepInfo, Task, TaskKind, Transition,
+};

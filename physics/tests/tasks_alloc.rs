@@ -2,50 +2,21 @@
 //! allocations of its `frame_skip` simulator steps (zero on the articulated backend, which
 //! allocates nothing per step itself), and a pool step (on 1 or 2 threads) adds none.
 
-use std::alloc::{GlobalAlloc, Layout, System};
+mod alloc_support;
+
 use std::path::PathBuf;
 use std::sync::Arc;
-use std::sync::atomic::{AtomicUsize, Ordering};
+
+use alloc_support::{assert_counter_works, count, set_counted};
 
 use physics::tasks::{self, TaskOptions, VecEnv, VecEnvOptions};
 use physics::{Backend, TaskKind};
-
-struct Counting;
-
-static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
-
-// SAFETY: forwards to the system allocator; only counts.
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
-        // SAFETY: same contract as the caller's.
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        // SAFETY: same contract as the caller's.
-        unsafe { System.dealloc(ptr, layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
-        // SAFETY: same contract as the caller's.
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-}
-
-#[global_allocator]
-static GLOBAL: Counting = Counting;
 
 fn load(rel: &str) -> Arc<mjcf::Model> {
     let path = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
         .join("../assets")
         .join(rel);
     Arc::new(mjcf::parse_file(&path).unwrap())
-}
-
-fn count<R>(f: impl FnOnce() -> R) -> (usize, R) {
-    let before = ALLOCATIONS.load(Ordering::Relaxed);
-    let r = f();
-    (ALLOCATIONS.load(Ordering::Relaxed) - before, r)
 }
 
 fn stepping_allocates_nothing_on_the_articulated_backend() {
@@ -106,11 +77,15 @@ fn a_pool_step_allocates_nothing(threads: usize) {
         for _ in 0..10 {
             env.step(&a).unwrap();
         }
+        // count on every worker; `broadcast` returns once each worker has run it, so no
+        // worker is still starting up (a starting worker allocates its deque) while counting
+        rayon::broadcast(|_| set_counted(true));
         let (n, ()) = count(|| {
             for _ in 0..50 {
                 env.step(&a).unwrap();
             }
         });
+        rayon::broadcast(|_| set_counted(false));
         assert_eq!(
             n, 0,
             "{n} allocations in 50 pool steps on {threads} threads"
@@ -118,9 +93,10 @@ fn a_pool_step_allocates_nothing(threads: usize) {
     });
 }
 
-/// One test (the allocation counter is process-wide, so nothing may run beside it).
+/// One test (the pool parts count every worker of their pool, so nothing else may run in it).
 #[test]
 fn allocations() {
+    assert_counter_works();
     stepping_allocates_nothing_on_the_articulated_backend();
     a_pool_step_allocates_nothing(1);
     a_pool_step_allocates_nothing(2);
