@@ -575,9 +575,9 @@ pub fn results_markdown(r: &ExperimentResults) -> String {
     s.push_str(
         "\nThe score is the paper's: distance travelled by the root in the episode (m), with the \
          final policy's deterministic actions. Within each operator, designs are ranked by it \
-         (superscript = rank). The return includes the task's alive bonus, so a design that \
-         stands still for the whole episode earns a high return with no distance.\n\n",
+         (superscript = rank). ",
     );
+    s.push_str(&return_note(&r.task));
 
     // improvement over the seed designs
     s.push_str("## Improvement of each operator's best design over the best seed design\n\n");
@@ -726,6 +726,26 @@ fn superscript(n: usize) -> String {
         .collect()
 }
 
+/// What the return column contains for `task`: whether the task pays an alive bonus (its
+/// default definition; `docs/tasks.md`).
+fn return_note(task: &str) -> String {
+    let bonus = task
+        .parse::<physics::TaskKind>()
+        .map(|k| physics::tasks::definition(k).alive_bonus)
+        .ok();
+    match bonus {
+        Some(b) if b > 0.0 => format!(
+            "The return includes the task's alive bonus ({b} per control step), so a design \
+             that stands still for the whole episode earns a high return with no distance.\n\n"
+        ),
+        Some(_) => format!(
+            "The {task} reward has no alive bonus: the return is forward progress minus the \
+             control cost.\n\n"
+        ),
+        None => "\n\n".to_string(),
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -763,5 +783,13 @@ mod tests {
         assert_eq!(c.generation_cap(), 10);
         c.max_generations = Some(3);
         assert_eq!(c.generation_cap(), 3);
+    }
+
+    #[test]
+    fn return_note_says_which_tasks_pay_an_alive_bonus() {
+        assert!(return_note("hopper").contains("alive bonus (1 per control step)"));
+        assert!(return_note("gap").contains("alive bonus (0.1 per control step)"));
+        assert!(return_note("ant").contains("no alive bonus"));
+        assert!(return_note("swimmer").contains("no alive bonus"));
     }
 }
