@@ -302,7 +302,11 @@ pub fn write_report(run_dir: &Path, opts: &ReportOptions) -> Result<ReportSummar
     if let Some(s) = best_seed {
         named.push((format!("best seed ({})", seed_name(s)), s));
     }
-    md.push_str("## Best designs\n\n");
+    md.push_str(
+        "## Best designs\n\nRanked by proxy fitness, the score evolution itself used. \
+         `morphogen final` retrains them from scratch over several seeds and may rank them \
+         differently (an experiment's `results.md` ranks by that retrained distance).\n\n",
+    );
     let rows: Vec<(&str, &Individual)> = named.iter().map(|(n, d)| (n.as_str(), *d)).collect();
     md.push_str(&designs_table(&rows));
     md.push('\n');
