@@ -6,7 +6,7 @@
 //! Body indices exclude the world body (model body `i` is scene body `i − 1`), as in the
 //! trajectory format; world geoms (floor, terrain) have `body: None`.
 
-use mjcf::{GeomKind, JointKind, Model, math};
+use mjcf::{Model, math};
 use physics::tasks::Trajectory;
 
 /// A 3-vector.
@@ -85,27 +85,6 @@ pub struct Scene {
     pub poses: Vec<Pose>,
 }
 
-fn kind_name(k: GeomKind) -> &'static str {
-    match k {
-        GeomKind::Plane => "plane",
-        GeomKind::HField => "hfield",
-        GeomKind::Sphere => "sphere",
-        GeomKind::Capsule => "capsule",
-        GeomKind::Ellipsoid => "ellipsoid",
-        GeomKind::Cylinder => "cylinder",
-        GeomKind::Box => "box",
-    }
-}
-
-fn joint_name(k: JointKind) -> &'static str {
-    match k {
-        JointKind::Free => "free",
-        JointKind::Ball => "ball",
-        JointKind::Slide => "slide",
-        JointKind::Hinge => "hinge",
-    }
-}
-
 /// World poses of the model's bodies in the reference configuration (`qpos0`), world body
 /// included at index 0: each body's frame composed with its parent's.
 pub fn reference_pose(model: &Model) -> (Vec<V3>, Vec<Q4>) {
@@ -154,7 +133,7 @@ impl Scene {
             .iter()
             .map(|g| SceneGeom {
                 body: (g.body != 0).then(|| g.body - 1),
-                kind: kind_name(g.kind).to_string(),
+                kind: g.kind.mjcf_name().to_string(),
                 size: g.size,
                 pos: g.pos,
                 quat: g.quat,
@@ -169,7 +148,7 @@ impl Scene {
             .map(|(k, j)| SceneJoint {
                 name: j.name.clone(),
                 body: j.body - 1,
-                kind: joint_name(j.kind).to_string(),
+                kind: j.kind.mjcf_name().to_string(),
                 pos: j.pos,
                 axis: j.axis,
                 actuated: model.actuators.iter().any(|a| a.joint == k),

@@ -314,7 +314,7 @@ fn root_dofs(model: &Model, root_body: usize, kind: RootKind) -> Result<RootDofs
             .iter()
             .map(|&j| {
                 let jt = &model.joints[j];
-                format!("{} `{}` axis {:?}", kind_name(jt.kind), jt.name, jt.axis)
+                format!("{} `{}` axis {:?}", jt.kind.mjcf_name(), jt.name, jt.axis)
             })
             .collect();
         if list.is_empty() {
@@ -397,15 +397,6 @@ fn root_dofs(model: &Model, root_body: usize, kind: RootKind) -> Result<RootDofs
                 rot: dof(hinge, sr),
             })
         }
-    }
-}
-
-fn kind_name(k: JointKind) -> &'static str {
-    match k {
-        JointKind::Free => "free",
-        JointKind::Ball => "ball",
-        JointKind::Slide => "slide",
-        JointKind::Hinge => "hinge",
     }
 }
 

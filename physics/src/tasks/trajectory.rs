@@ -2,7 +2,7 @@
 //! reward terms, plus the static geometry needed to draw the robot and its world. The JSON form
 //! of [`Trajectory`] is the input of pictures and the viewer; `docs/trajectory.md` is its schema.
 
-use mjcf::{GeomKind, Model};
+use mjcf::Model;
 use rand::{Rng, RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -144,18 +144,6 @@ pub struct Trajectory {
     pub episodes: Vec<EpisodeTrace>,
 }
 
-fn kind_name(k: GeomKind) -> &'static str {
-    match k {
-        GeomKind::Plane => "plane",
-        GeomKind::HField => "hfield",
-        GeomKind::Sphere => "sphere",
-        GeomKind::Capsule => "capsule",
-        GeomKind::Ellipsoid => "ellipsoid",
-        GeomKind::Cylinder => "cylinder",
-        GeomKind::Box => "box",
-    }
-}
-
 fn static_geometry(model: &Model) -> (Vec<BodyInfo>, Vec<GeomInfo>) {
     let bodies = model.bodies[1..]
         .iter()
@@ -170,7 +158,7 @@ fn static_geometry(model: &Model) -> (Vec<BodyInfo>, Vec<GeomInfo>) {
         .map(|g| GeomInfo {
             name: g.name.clone(),
             body: (g.body != 0).then(|| g.body - 1),
-            kind: kind_name(g.kind).to_string(),
+            kind: g.kind.mjcf_name().to_string(),
             size: g.size,
             pos: g.pos,
             quat: g.quat,
