@@ -80,15 +80,9 @@ pub struct EvolveArgs {
     /// Evaluate in this process instead of killable worker processes.
     #[arg(long)]
     pub in_process: bool,
-    /// OpenAI-compatible API base URL for --operator llm.
-    #[arg(long)]
-    pub llm_url: Option<String>,
-    /// Model name for --operator llm.
-    #[arg(long)]
-    pub model: Option<String>,
-    /// Prompt template directory for --operator llm.
-    #[arg(long)]
-    pub prompts: Option<PathBuf>,
+    /// The llm operator's server, model and prompts.
+    #[command(flatten)]
+    pub llm: super::llm_args::LlmArgs,
     /// No progress bar.
     #[arg(long, short)]
     pub quiet: bool,
@@ -193,15 +187,7 @@ fn config_from_args(args: &EvolveArgs) -> anyhow::Result<EvolutionConfig> {
     if args.in_process {
         c.evaluation.subprocess = false;
     }
-    if let Some(url) = &args.llm_url {
-        c.llm.client.base_url = url.clone();
-    }
-    if let Some(model) = &args.model {
-        c.llm.client.model = model.clone();
-    }
-    if args.prompts.is_some() {
-        c.llm.prompts = args.prompts.clone();
-    }
+    args.llm.apply(&mut c.llm);
     c.validate()?;
     Ok(c)
 }

@@ -82,15 +82,9 @@ pub struct Args {
     /// Deterministic evaluation episodes per final policy.
     #[arg(long, default_value_t = 10)]
     pub eval_episodes: usize,
-    /// OpenAI-compatible API base URL for the llm operator.
-    #[arg(long)]
-    pub llm_url: Option<String>,
-    /// Model name for the llm operator.
-    #[arg(long)]
-    pub model: Option<String>,
-    /// Prompt template directory for the llm operator.
-    #[arg(long)]
-    pub prompts: Option<PathBuf>,
+    /// The llm operator's server, model and prompts.
+    #[command(flatten)]
+    pub llm: super::llm_args::LlmArgs,
     /// Parallel evaluations / training jobs (default: one per core).
     #[arg(long)]
     pub workers: Option<usize>,
@@ -165,15 +159,7 @@ fn base_config(args: &Args) -> anyhow::Result<EvolutionConfig> {
         finetune_steps => fitness.finetune_steps, pretrain_steps => fitness.pretrain_steps,
         workers => evaluation.workers,
     );
-    if let Some(url) = &args.llm_url {
-        c.llm.client.base_url = url.clone();
-    }
-    if let Some(model) = &args.model {
-        c.llm.client.model = model.clone();
-    }
-    if args.prompts.is_some() {
-        c.llm.prompts = args.prompts.clone();
-    }
+    args.llm.apply(&mut c.llm);
     c.validate()?;
     Ok(c)
 }

@@ -1,4 +1,5 @@
-//! One module per subcommand; each exposes `Args` (clap) and `run`.
+//! One module per subcommand; each exposes `Args` (clap) and `run`. `llm_args` holds the LLM
+//! flags `evolve` and `experiment` share.
 
 pub mod bench;
 pub mod canon;
@@ -9,6 +10,7 @@ pub mod eval;
 pub mod evolve;
 pub mod experiment;
 pub mod final_eval;
+pub mod llm_args;
 pub mod report;
 pub mod rollout;
 pub mod ted;
