@@ -1,8 +1,8 @@
 //! Hand-built models for the backend's unit tests (no XML parser needed).
 
 use mjcf::{
-    Actuator, ActuatorKind, Body, Compiler, Cone, DEFAULT_SOLIMP, DEFAULT_SOLREF, Geom, GeomKind,
-    InertiaFromGeom, Integrator, Joint, JointKind, Model, Passthrough, QUAT_IDENTITY, SimOption,
+    Actuator, ActuatorKind, Body, Compiler, DEFAULT_SOLIMP, DEFAULT_SOLREF, Geom, GeomKind,
+    InertiaFromGeom, Joint, JointKind, Model, Passthrough, QUAT_IDENTITY, SimOption,
 };
 
 /// Builds a [`Model`] piece by piece.
@@ -39,18 +39,7 @@ impl ModelBuilder {
                 },
                 option: SimOption {
                     timestep,
-                    gravity: [0.0, 0.0, -9.81],
-                    density: 0.0,
-                    viscosity: 0.0,
-                    wind: [0.0; 3],
-                    integrator: Integrator::Euler,
-                    cone: Cone::Pyramidal,
-                    impratio: 1.0,
-                    iterations: 100,
-                    tolerance: 1e-8,
-                    disable_contact: false,
-                    disable_limit: false,
-                    disable_gravity: false,
+                    ..SimOption::default()
                 },
                 bodies: vec![world],
                 joints: vec![],
