@@ -131,10 +131,34 @@ pub fn train_run(
     let mut train_secs = 0.0;
     let start_time = std::time::Instant::now();
     let mut failure: Option<RlError> = None;
-    let save = |policy: &Policy, eval: &EvalStats, dir: &Path| -> Result<()> {
-        let mut ckpt = Checkpoint::new(policy.clone(), options.robot_hash.clone(), options.seed);
-        ckpt.meta.eval = Some(eval.clone());
-        ckpt.save(dir)
+    // Evaluates `policy` after `steps` steps, saves it as `latest/` and, when it beats the
+    // best so far, as `best/`.
+    let evaluate_and_save = |policy: &Policy,
+                             tasks: &mut [Box<dyn physics::Task>],
+                             best: &mut Option<(EvalStats, u64)>,
+                             steps: u64|
+     -> Result<EvalStats> {
+        let e = evaluate(
+            policy,
+            tasks,
+            options.eval_episodes,
+            eval_seed(options.seed),
+        )?;
+        let save = |dir: &Path| -> Result<()> {
+            let mut ckpt =
+                Checkpoint::new(policy.clone(), options.robot_hash.clone(), options.seed);
+            ckpt.meta.eval = Some(e.clone());
+            ckpt.save(dir)
+        };
+        save(&out.join("latest"))?;
+        if best
+            .as_ref()
+            .is_none_or(|(b, _)| e.return_mean > b.return_mean)
+        {
+            save(&out.join("best"))?;
+            *best = Some((e.clone(), steps));
+        }
+        Ok(e)
     };
     let report = trainer.train(options.steps, &mut |stats, policy| {
         train_secs += stats.rollout_secs + stats.update_secs;
@@ -143,20 +167,7 @@ pub fn train_run(
             while next_eval <= stats.steps {
                 next_eval = next_eval.saturating_add(options.eval_every);
             }
-            let e = evaluate(
-                policy,
-                &mut eval_tasks,
-                options.eval_episodes,
-                eval_seed(options.seed),
-            )?;
-            save(policy, &e, &out.join("latest"))?;
-            if best
-                .as_ref()
-                .is_none_or(|(b, _)| e.return_mean > b.return_mean)
-            {
-                save(policy, &e, &out.join("best"))?;
-                best = Some((e.clone(), stats.steps));
-            }
+            let e = evaluate_and_save(policy, &mut eval_tasks, &mut best, stats.steps)?;
             last_eval = Some((e.clone(), stats.steps));
             eval = Some(e);
         }
@@ -173,23 +184,7 @@ pub fn train_run(
     let policy = trainer.policy();
     let final_eval = match last_eval {
         Some((e, at)) if at == trainer.steps() => e,
-        _ => {
-            let e = evaluate(
-                policy,
-                &mut eval_tasks,
-                options.eval_episodes,
-                eval_seed(options.seed),
-            )?;
-            save(policy, &e, &out.join("latest"))?;
-            if best
-                .as_ref()
-                .is_none_or(|(b, _)| e.return_mean > b.return_mean)
-            {
-                save(policy, &e, &out.join("best"))?;
-                best = Some((e.clone(), trainer.steps()));
-            }
-            e
-        }
+        _ => evaluate_and_save(policy, &mut eval_tasks, &mut best, trainer.steps())?,
     };
     let (best_eval, best_step) = best.unwrap_or((final_eval.clone(), trainer.steps()));
     plot_curve(
