@@ -61,8 +61,68 @@ impl DesignBounds {
         }
     }
 
+    /// The bounds as the lines the LLM prompts state (`{design_bounds}`): the same limits
+    /// [`crate::edits::check_bounds`] enforces, so a model can meet them in its first answer.
+    pub fn describe(&self) -> String {
+        let r = |x: [f64; 2]| format!("{} to {} m", x[0], x[1]);
+        let [h0, h1] = self.joint_half_range;
+        [
+            format!(
+                "- Bodies (the worldbody itself not counted): {} to {}.",
+                self.bodies[0], self.bodies[1]
+            ),
+            format!(
+                "- Depth of the body tree: at most {} levels below the root body.",
+                self.max_depth
+            ),
+            format!("- Child bodies of any one body: at most {}.", self.max_children),
+            format!(
+                "- Radius of capsule, cylinder and sphere geoms: {} on limbs, {} on the root body.",
+                r(self.radius),
+                r(self.root_radius)
+            ),
+            format!(
+                "- Length of a limb capsule (fromto end to end, caps excluded): {}.",
+                r(self.limb_length)
+            ),
+            format!("- Motor gear: {} to {}.", self.gear[0], self.gear[1]),
+            format!(
+                "- Hinge range half-width (half of max - min): {:.0} to {:.0} degrees ({h0:.3} to {h1:.3} rad).",
+                h0.to_degrees(),
+                h1.to_degrees()
+            ),
+            "- Every hinge below the root body has a motor; body, joint and actuator names are \
+             unique."
+                .to_string(),
+        ]
+        .join("\n")
+    }
+
     /// Clamps a value into `[lo, hi]`.
     pub fn clamp(v: f64, range: [f64; 2]) -> f64 {
         v.clamp(range[0], range[1])
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn description_states_every_bound_of_the_task() {
+        let ant = DesignBounds::for_task("ant").describe();
+        for needle in [
+            "3 to 29",
+            "at most 4 levels",
+            "at most 6",
+            "0.03 to 0.1 m on limbs",
+            "0.02 to 0.4 m on the root",
+            "0.04 to 1 m",
+            "gear: 10 to 400",
+            "5 to 360 degrees (0.087 to 6.283 rad)",
+        ] {
+            assert!(ant.contains(needle), "{needle:?} missing from:\n{ant}");
+        }
+        assert!(DesignBounds::default().describe().contains("2 to 14"));
     }
 }

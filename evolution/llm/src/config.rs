@@ -38,8 +38,16 @@ pub struct LlmConfig {
     pub reasoning_effort: Option<String>,
     /// Sampling seed sent with every request that does not carry its own (default: `None`).
     pub seed: Option<u64>,
-    /// Whole-request timeout in seconds, per attempt (default: `600.0`).
+    /// Ask for the answer as a stream of server-sent events (`"stream": true`), so long
+    /// answers keep data flowing through proxies with idle timeouts, and a stalled server is
+    /// noticed after [`LlmConfig::idle_timeout_s`] (default: `true`).
+    pub stream: bool,
+    /// Total time one attempt may take, in seconds: the whole answer, streamed or not
+    /// (default: `1800.0`).
     pub timeout_s: f64,
+    /// Longest silence in a streamed answer, in seconds; the wait for the response headers
+    /// (while the server reads the prompt) counts too (default: `300.0`).
+    pub idle_timeout_s: f64,
     /// TCP connect timeout in seconds (default: `10.0`).
     pub connect_timeout_s: f64,
     /// Most requests in flight at once across all threads sharing the client (default: `4`).
@@ -57,6 +65,12 @@ pub struct LlmConfig {
     pub length_retries: u32,
     /// Factor applied to the token limit on each such retry (default: `2.0`).
     pub length_retry_growth: f64,
+    /// Consecutive chat calls that fail with a setup failure (unreachable server, rejected
+    /// key, unknown model, exhausted quota, retries exhausted; see
+    /// [`crate::LlmError::is_setup_failure`]) after which the client stops calling and every
+    /// further call fails at once with [`crate::LlmError::Halted`]; `0` never stops
+    /// (default: `5`).
+    pub max_consecutive_failures: u32,
     /// Answers per candidate in the repair conversation, the first included (default: `3`).
     pub repair_attempts: u32,
     /// Longest critique kept as a child's focus areas, in characters (default: `2000`).
@@ -86,7 +100,9 @@ impl Default for LlmConfig {
             reasoning_model: false,
             reasoning_effort: None,
             seed: None,
-            timeout_s: 600.0,
+            stream: true,
+            timeout_s: 1800.0,
+            idle_timeout_s: 300.0,
             connect_timeout_s: 10.0,
             max_concurrency: 4,
             max_retries: 5,
@@ -95,6 +111,7 @@ impl Default for LlmConfig {
             retry_after_max_s: 120.0,
             length_retries: 1,
             length_retry_growth: 2.0,
+            max_consecutive_failures: 5,
             repair_attempts: 3,
             critic_max_chars: 2000,
             log_prompts: true,
@@ -105,7 +122,7 @@ impl Default for LlmConfig {
 }
 
 /// Body keys the client owns; `extra_body` may not set them.
-const RESERVED_BODY_KEYS: &[&str] = &["messages", "stream", "n"];
+const RESERVED_BODY_KEYS: &[&str] = &["messages", "stream", "stream_options", "n"];
 
 impl LlmConfig {
     /// The config for `base_url` and `model`, everything else default.
@@ -165,6 +182,7 @@ impl LlmConfig {
         for (name, value) in [
             ("timeout_s", self.timeout_s),
             ("connect_timeout_s", self.connect_timeout_s),
+            ("idle_timeout_s", self.idle_timeout_s),
         ] {
             if !(value.is_finite() && value > 0.0) {
                 return bad(format!(

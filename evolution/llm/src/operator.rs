@@ -82,10 +82,22 @@ pub struct CriticInput {
 /// Labels a call in the log and fixes its sampling seed.
 #[derive(Clone, Debug, Default, PartialEq, Eq)]
 pub struct CallTag {
-    /// Free label, e.g. the child's id.
+    /// Free label, e.g. `generation 3 island 1`.
     pub label: Option<String>,
+    /// The individual the call is for: the child it makes, or the design it critiques.
+    pub individual: Option<u64>,
     /// Sampling seed for the request.
     pub seed: Option<u64>,
+}
+
+impl CallTag {
+    fn context(&self, role: &str) -> CallContext {
+        CallContext {
+            label: self.label.clone(),
+            individual: self.individual,
+            ..CallContext::new(role)
+        }
+    }
 }
 
 /// A child the coding LLM produced and the validator accepted.
@@ -134,7 +146,11 @@ pub struct LlmOperator {
     client: Arc<LlmClient>,
     prompts: Arc<PromptSet>,
     task: String,
+    design_bounds: String,
 }
+
+/// `{design_bounds}` when the caller states none.
+const NO_BOUNDS: &str = "(none stated)";
 
 impl LlmOperator {
     /// An operator for `task` (a short description, e.g. "hopper: hop forward as far as
@@ -144,7 +160,20 @@ impl LlmOperator {
             client,
             prompts,
             task: task.into(),
+            design_bounds: NO_BOUNDS.to_string(),
         }
+    }
+
+    /// The same operator stating `bounds` (the limits the validator enforces, as text) in the
+    /// coding prompts' `{design_bounds}`, so the first answer can respect them.
+    pub fn with_design_bounds(mut self, bounds: impl Into<String>) -> Self {
+        let bounds = bounds.into();
+        self.design_bounds = if bounds.trim().is_empty() {
+            NO_BOUNDS.to_string()
+        } else {
+            bounds
+        };
+        self
     }
 
     /// The client (its config and call log).
@@ -155,6 +184,7 @@ impl LlmOperator {
     fn current_fields(&self, m: &MorphologyInfo) -> Fields {
         Fields::new()
             .with("task", self.task.as_str())
+            .with("design_bounds", self.design_bounds.as_str())
             .with("current_xml", fenced(&m.xml))
             .with("current_fitness", fmt_fitness(m.fitness))
             .with(
@@ -183,10 +213,10 @@ impl LlmOperator {
     }
 
     fn system(&self, kind: PromptKind) -> Result<Message, PromptError> {
-        let text = self
-            .prompts
-            .render(kind, &Fields::new().with("task", self.task.as_str()))?;
-        Ok(Message::system(text))
+        let fields = Fields::new()
+            .with("task", self.task.as_str())
+            .with("design_bounds", self.design_bounds.as_str());
+        Ok(Message::system(self.prompts.render(kind, &fields)?))
     }
 
     /// System and user messages for mutating `parent`.
@@ -249,20 +279,19 @@ impl LlmOperator {
         ])
     }
 
-    fn ask_xml<T>(
+    fn ask_xml<T, E: std::fmt::Display>(
         &self,
         role: &str,
         messages: Result<Vec<Message>, PromptError>,
         tag: &CallTag,
-        mut validate: impl FnMut(&str) -> Result<T, String>,
+        mut validate: impl FnMut(&str) -> Result<T, E>,
     ) -> Result<Accepted<T>, Rejected> {
         let messages = messages.map_err(|e| Rejected {
             reasons: vec![format!("prompt: {e}")],
             turns: 0,
             llm_error: None,
         })?;
-        let mut ctx = CallContext::new(role);
-        ctx.label = tag.label.clone();
+        let ctx = tag.context(role);
         let request = ChatRequest {
             seed: tag.seed,
             ..ChatRequest::new(messages)
@@ -275,8 +304,8 @@ impl LlmOperator {
             XML_EXPECTED,
             |reply| {
                 let xml = extract_xml(&reply.answer).map_err(|e| e.to_string())?;
-                let value = validate(&xml)?;
-                Ok((xml, value))
+                let value = validate(&xml).map_err(|e| e.to_string())?;
+                Ok::<_, String>((xml, value))
             },
         )?;
         let (xml, value) = done.value;
@@ -292,12 +321,12 @@ impl LlmOperator {
     /// Ask the coding LLM for a mutation of `parent`; `validate` checks the extracted XML
     /// (parse, tree checks, stability rollout…) and returns the reason when it fails, which is
     /// sent back in a repair turn.
-    pub fn mutate<T>(
+    pub fn mutate<T, E: std::fmt::Display>(
         &self,
         parent: &MorphologyInfo,
         history: &str,
         tag: &CallTag,
-        validate: impl FnMut(&str) -> Result<T, String>,
+        validate: impl FnMut(&str) -> Result<T, E>,
     ) -> Result<Accepted<T>, Rejected> {
         self.ask_xml(
             "mutate",
@@ -309,12 +338,12 @@ impl LlmOperator {
 
     /// Ask the coding LLM for a crossover of `parents` (at least two; `parents[0]` is the
     /// current morphology); `validate` as for [`LlmOperator::mutate`].
-    pub fn crossover<T>(
+    pub fn crossover<T, E: std::fmt::Display>(
         &self,
         parents: &[MorphologyInfo],
         history: &str,
         tag: &CallTag,
-        validate: impl FnMut(&str) -> Result<T, String>,
+        validate: impl FnMut(&str) -> Result<T, E>,
     ) -> Result<Accepted<T>, Rejected> {
         if parents.len() < 2 {
             return Err(Rejected {
@@ -343,8 +372,7 @@ impl LlmOperator {
             llm_error: None,
         })?;
         let config = self.client.config();
-        let mut ctx = CallContext::new("critic");
-        ctx.label = tag.label.clone();
+        let ctx = tag.context("critic");
         let request = ChatRequest {
             model: Some(config.critic_model().to_string()),
             seed: tag.seed,
@@ -360,7 +388,7 @@ impl LlmOperator {
             |reply| {
                 let text = reply.answer.trim();
                 if text.is_empty() {
-                    return Err("the critique was empty".to_string());
+                    return Err("the critique was empty");
                 }
                 Ok(match text.char_indices().nth(max_chars) {
                     Some((cut, _)) => format!("{}…", &text[..cut]),
@@ -436,7 +464,9 @@ mod tests {
             assert!(user.contains(needle), "missing {needle:?}");
         }
         let rejected = op()
-            .crossover(&[morph("a", 1.0)], "", &CallTag::default(), |_| Ok(()))
+            .crossover(&[morph("a", 1.0)], "", &CallTag::default(), |_| {
+                Ok::<(), String>(())
+            })
             .unwrap_err();
         assert!(rejected.reasons[0].contains("at least two parents"));
     }

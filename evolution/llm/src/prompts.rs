@@ -127,12 +127,18 @@ impl PromptKind {
     /// The fields a template of this kind may use.
     pub fn allowed_fields(self) -> Vec<&'static str> {
         let mut fields: Vec<&'static str> = match self {
-            PromptKind::CoderSystem | PromptKind::CriticSystem => vec![],
-            PromptKind::MutationUser => [CURRENT, &["evolution_history"]].concat(),
+            PromptKind::CoderSystem => vec!["design_bounds"],
+            PromptKind::CriticSystem => vec![],
+            PromptKind::MutationUser => [CURRENT, &["evolution_history", "design_bounds"]].concat(),
             PromptKind::CrossoverUser => [
                 CURRENT,
                 SAMPLED,
-                &["sampled_morphologies", "sampled_count", "evolution_history"],
+                &[
+                    "sampled_morphologies",
+                    "sampled_count",
+                    "evolution_history",
+                    "design_bounds",
+                ],
             ]
             .concat(),
             PromptKind::SampledMorphology => SAMPLED.to_vec(),
@@ -406,12 +412,14 @@ mod tests {
                 .fields()
                 .contains(&"sampled_morphologies".to_string())
         );
-        assert!(set.get(PromptKind::CoderSystem).fields().is_empty());
-        assert!(
-            set.render(PromptKind::CoderSystem, &Fields::new())
-                .unwrap()
-                .contains("MuJoCo XML")
-        );
+        assert_eq!(set.get(PromptKind::CoderSystem).fields(), ["design_bounds"]);
+        let system = set
+            .render(
+                PromptKind::CoderSystem,
+                &Fields::new().with("design_bounds", "- at most 14 bodies"),
+            )
+            .unwrap();
+        assert!(system.contains("MuJoCo XML") && system.contains("- at most 14 bodies"));
     }
 
     #[test]

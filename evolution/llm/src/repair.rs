@@ -38,18 +38,18 @@ pub struct Rejected {
     pub llm_error: Option<LlmError>,
 }
 
-/// Run `request` through `client`, validating each reply with `validate` (which returns the
-/// reason on failure) and repairing up to `client.config().repair_attempts` answers in all.
+/// Run `request` through `client`, validating each reply with `validate` (whose error, shown
+/// with `Display`, is the reason sent back) and repairing up to `client.config().repair_attempts` answers in all.
 ///
 /// `expected_output` ends each repair turn (e.g. "Return only the complete, valid MuJoCo XML.").
 /// Each turn is logged with its turn number in `ctx.turn`.
-pub fn converse<T>(
+pub fn converse<T, E: std::fmt::Display>(
     client: &LlmClient,
     prompts: &PromptSet,
     mut request: ChatRequest,
     ctx: &CallContext,
     expected_output: &str,
-    mut validate: impl FnMut(&ChatReply) -> Result<T, String>,
+    mut validate: impl FnMut(&ChatReply) -> Result<T, E>,
 ) -> Result<Repaired<T>, Rejected> {
     let max = client.config().repair_attempts.max(1);
     let mut reasons = Vec::new();
@@ -89,6 +89,7 @@ pub fn converse<T>(
                 });
             }
             Err(reason) => {
+                let reason = reason.to_string();
                 let reason = if reply.truncated {
                     format!("{reason} (the answer was cut off at the token limit)")
                 } else {

@@ -10,7 +10,7 @@ use std::time::{Duration, Instant};
 use common::*;
 use llm::{
     ApiKey, CallContext, CallLog, CallTag, ChatRequest, CriticInput, LlmClient, LlmConfig,
-    LlmError, LlmOperator, Message, MorphologyInfo, PromptSet,
+    LlmError, LlmOperator, Message, MorphologyInfo, Outcome, PromptSet,
 };
 use serde_json::json;
 
@@ -43,6 +43,7 @@ fn needs_motor(xml: &str) -> Result<usize, String> {
 fn tag(label: &str) -> CallTag {
     CallTag {
         label: Some(label.to_string()),
+        individual: None,
         seed: Some(42),
     }
 }
@@ -73,7 +74,8 @@ fn assert_mutation_prompt(req: &Recorded) {
     assert_eq!(req.method, "POST");
     assert_eq!(req.path, "/v1/chat/completions");
     assert_eq!(req.body["model"], "test-model");
-    assert_eq!(req.body["stream"], false);
+    assert_eq!(req.body["stream"], true);
+    assert_eq!(req.body["stream_options"]["include_usage"], true);
     assert_eq!(req.body["seed"], 42);
     assert_eq!(req.role(0), "system");
     assert!(
@@ -126,8 +128,8 @@ fn valid_xml_is_accepted_with_key_header_and_no_key_leak() {
     assert_eq!(records.len(), 1);
     let r = &records[0];
     assert_eq!(
-        (r.role.as_str(), r.label.as_deref(), r.outcome.as_str()),
-        ("mutate", Some("c1"), "ok")
+        (r.role.as_str(), r.label.as_deref(), r.outcome),
+        ("mutate", Some("c1"), Outcome::Ok)
     );
     assert_eq!((r.prompt_tokens, r.completion_tokens), (Some(11), Some(22)));
     assert_eq!(r.response.as_deref(), Some(CHILD_XML));
@@ -306,8 +308,8 @@ fn rate_limit_429_honours_retry_after() {
     assert_eq!((reply.answer.as_str(), reply.attempts), (CHILD_XML, 2));
     let records = CallLog::read_records(log.path()).unwrap();
     assert_eq!(
-        (records[0].outcome.as_str(), records[0].http_status),
-        ("http_error", Some(429))
+        (records[0].outcome, records[0].http_status),
+        (Outcome::HttpError, Some(429))
     );
     let retry = records[0].retry.as_deref().unwrap_or("");
     assert!(
@@ -362,23 +364,26 @@ fn slow_response_times_out_and_is_retried() {
         Step::completion(CHILD_XML, "stop").delayed(Duration::from_millis(3000)),
         Step::completion(CHILD_XML, "stop"),
     ]);
+    // Not streamed: the total timeout bounds the wait for the whole answer.
     let config = LlmConfig {
+        stream: false,
         timeout_s: 0.6,
         ..fast_config(&server.base_url)
     };
     let (client, log) = logged_client_with(config, "timeout");
     let reply = probe(&client).unwrap();
     assert_eq!((reply.answer.as_str(), reply.attempts), (CHILD_XML, 2));
-    let outcomes: Vec<String> = CallLog::read_records(log.path())
+    let outcomes: Vec<Outcome> = CallLog::read_records(log.path())
         .unwrap()
         .into_iter()
         .map(|r| r.outcome)
         .collect();
-    assert_eq!(outcomes, ["timeout", "ok"]);
+    assert_eq!(outcomes, [Outcome::Timeout, Outcome::Ok]);
 
     let slow = Step::completion(CHILD_XML, "stop").delayed(Duration::from_millis(3000));
     let server = ScriptedServer::start(vec![slow; 2]);
     let config = LlmConfig {
+        stream: false,
         timeout_s: 0.6,
         max_retries: 1,
         ..fast_config(&server.base_url)
@@ -410,7 +415,7 @@ fn truncated_output_is_retried_with_a_larger_token_limit() {
         (Some(256), Some(512))
     );
     let records = CallLog::read_records(log.path()).unwrap();
-    assert_eq!(records[0].outcome, "truncated");
+    assert_eq!(records[0].outcome, Outcome::Truncated);
     assert!(
         records[0]
             .retry
@@ -479,11 +484,8 @@ fn connection_refused_fails_with_a_clear_error_after_retries() {
     assert!(!text.contains(SECRET));
     let records = CallLog::read_records(log.path()).unwrap();
     assert_eq!(
-        records
-            .iter()
-            .map(|r| r.outcome.as_str())
-            .collect::<Vec<_>>(),
-        ["connect_error"; 3]
+        records.iter().map(|r| r.outcome).collect::<Vec<_>>(),
+        [Outcome::ConnectError; 3]
     );
     assert_eq!(log.totals().failed_attempts, 3);
     // The operator turns it into a rejection carrying the LLM error.

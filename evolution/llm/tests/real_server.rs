@@ -172,6 +172,7 @@ fn random_gguf_server_speaks_the_protocol() {
             "none yet",
             &CallTag {
                 label: Some("g".into()),
+                individual: Some(3),
                 seed: Some(3),
             },
             |xml: &str| {

@@ -1,11 +1,13 @@
 //! A real HTTP server on 127.0.0.1 (ephemeral port) that answers from a script, records every
 //! request it gets (headers and JSON body), and tracks how many are in flight at once — the
 //! counterpart for the fault-path tests. Each scripted step may be delayed; delayed answers run
-//! on their own thread so a slow step never blocks the next request.
+//! on their own thread so a slow step never blocks the next request. A streamed step sends
+//! server-sent events over chunked transfer encoding, each after its own pause.
 
 #![allow(dead_code)]
 
 use std::collections::VecDeque;
+use std::io::Write;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex};
 use std::thread::JoinHandle;
@@ -21,6 +23,8 @@ pub struct Step {
     pub body: String,
     pub headers: Vec<(String, String)>,
     pub delay: Duration,
+    /// Server-sent events (pause before each, raw text of each), sent instead of `body`.
+    pub events: Option<Vec<(Duration, String)>>,
 }
 
 impl Step {
@@ -31,6 +35,26 @@ impl Step {
             body: body.to_string(),
             headers: vec![],
             delay: Duration::ZERO,
+            events: None,
+        }
+    }
+
+    /// A 200 `text/event-stream` answer: each `(pause, data)` becomes `data: …\n\n` after
+    /// the pause (data `None`: a `: keep-alive` comment line instead).
+    pub fn stream(events: Vec<(Duration, Option<String>)>) -> Self {
+        let events = events
+            .into_iter()
+            .map(|(pause, data)| {
+                let text = match data {
+                    Some(d) => format!("data: {d}\n\n"),
+                    None => ": keep-alive\n\n".to_string(),
+                };
+                (pause, text)
+            })
+            .collect();
+        Self {
+            events: Some(events),
+            ..Self::json(200, json!({}))
         }
     }
 
@@ -63,6 +87,73 @@ impl Step {
     pub fn delayed(mut self, delay: Duration) -> Self {
         self.delay = delay;
         self
+    }
+}
+
+/// `chat.completion.chunk` data with `delta` (and `finish_reason`, if any).
+pub fn chunk(delta: Value, finish: Option<&str>) -> String {
+    json!({
+        "id": "chatcmpl-test",
+        "object": "chat.completion.chunk",
+        "model": "scripted-model",
+        "choices": [{"index": 0, "delta": delta, "finish_reason": finish}]
+    })
+    .to_string()
+}
+
+/// The usage chunk sent before `[DONE]` when `stream_options.include_usage` is on.
+pub fn usage_chunk(prompt: u64, completion: u64) -> String {
+    json!({
+        "object": "chat.completion.chunk",
+        "choices": [],
+        "usage": {"prompt_tokens": prompt, "completion_tokens": completion,
+                  "total_tokens": prompt + completion}
+    })
+    .to_string()
+}
+
+fn respond(req: tiny_http::Request, step: Step) {
+    let header = |n: &str, v: &str| {
+        tiny_http::Header::from_bytes(n.as_bytes(), v.as_bytes()).expect("valid header")
+    };
+    let mut headers: Vec<tiny_http::Header> = Vec::new();
+    match step.events {
+        // tiny_http buffers chunked bodies (8 KiB), so a paced stream is written by hand on
+        // the raw connection: status line, headers, then one flushed chunk per event.
+        Some(events) => {
+            let mut w = req.into_writer();
+            let mut head = format!(
+                "HTTP/1.1 {} OK\r\nContent-Type: text/event-stream\r\n\
+                 Transfer-Encoding: chunked\r\nConnection: close\r\n",
+                step.status
+            );
+            for (n, v) in &step.headers {
+                head.push_str(&format!("{n}: {v}\r\n"));
+            }
+            head.push_str("\r\n");
+            let _ = w.write_all(head.as_bytes()).and_then(|()| w.flush());
+            for (pause, text) in events {
+                std::thread::sleep(pause);
+                let chunk = format!("{:x}\r\n{text}\r\n", text.len());
+                if w.write_all(chunk.as_bytes())
+                    .and_then(|()| w.flush())
+                    .is_err()
+                {
+                    return; // the client hung up
+                }
+            }
+            let _ = w.write_all(b"0\r\n\r\n").and_then(|()| w.flush());
+        }
+        None => {
+            headers.push(header("Content-Type", "application/json"));
+            headers.extend(step.headers.iter().map(|(n, v)| header(n, v)));
+            let mut resp =
+                tiny_http::Response::from_string(step.body).with_status_code(step.status);
+            for h in headers {
+                resp.add_header(h);
+            }
+            let _ = req.respond(resp);
+        }
     }
 }
 
@@ -148,23 +239,9 @@ impl ScriptedServer {
                     let in_flight = in_flight.clone();
                     std::thread::spawn(move || {
                         std::thread::sleep(step.delay);
-                        let mut resp = tiny_http::Response::from_string(step.body)
-                            .with_status_code(step.status);
-                        resp.add_header(
-                            tiny_http::Header::from_bytes(
-                                &b"Content-Type"[..],
-                                &b"application/json"[..],
-                            )
-                            .unwrap(),
-                        );
-                        for (n, v) in &step.headers {
-                            resp.add_header(
-                                tiny_http::Header::from_bytes(n.as_bytes(), v.as_bytes()).unwrap(),
-                            );
-                        }
                         // Count it done before answering, so the client cannot see the answer first.
                         in_flight.fetch_sub(1, Ordering::SeqCst);
-                        let _ = req.respond(resp);
+                        respond(req, step);
                     });
                 }
             })
