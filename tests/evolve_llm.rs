@@ -30,7 +30,7 @@ use std::process::Command;
 use llm::local_server::{
     LocalServer, LocalServerConfig, find_smollm2, make_random_gguf, python_from_env,
 };
-use llm::{ApiKey, CallLog, CallRecord};
+use llm::{ApiKey, CallLog, CallRecord, Outcome};
 use serde_json::{Value, json};
 
 /// The API key: the servers require it, `evolve` gets it from `MORPHOGEN_API_KEY`.
@@ -305,10 +305,7 @@ fn check_run(run: &Run, model: &str, repair_attempts: u32) -> (Vec<Value>, Vec<V
     assert!(!calls.is_empty(), "{name}: empty call log");
     for c in calls {
         assert_eq!(c.http_status, Some(200), "{name}: {c:?}");
-        assert!(
-            matches!(c.outcome.as_str(), "ok" | "truncated" | "empty"),
-            "{name}: {c:?}"
-        );
+        assert!(c.outcome.is_completion() && c.stream, "{name}: {c:?}");
         assert_eq!(c.model, model);
         assert!(
             c.prompt_tokens.is_some() && c.completion_tokens.is_some(),
@@ -581,7 +578,7 @@ fn evolve_with_a_random_weights_model_rejects_garbage_and_evaluates_grammar_forc
         assert_eq!(child["operator"], "llm");
         assert!(child["fitness"].is_null() && child["stage1"].is_null());
     }
-    for c in run.calls.iter().filter(|c| c.outcome == "truncated") {
+    for c in run.calls.iter().filter(|c| c.outcome == Outcome::Truncated) {
         assert_eq!(c.finish_reason.as_deref(), Some("length"));
         match c.attempt {
             1 => assert!(

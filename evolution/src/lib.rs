@@ -31,6 +31,7 @@ pub mod mjcf_validator;
 pub mod operators;
 pub mod population;
 pub mod progress;
+pub mod resume;
 pub mod rl_evaluator;
 pub mod rng;
 pub mod rundir;

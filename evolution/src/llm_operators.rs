@@ -3,7 +3,10 @@
 //! through the run's [`Validator`] inside the `llm` crate's bounded repair conversation (the
 //! validator's reason is sent back to the model), so an accepted child is always a valid,
 //! canonical design; a candidate that stays invalid is rejected with every reason. Calls are
-//! logged to `llm_calls.jsonl` in the run directory.
+//! logged to `llm_calls.jsonl` in the run directory. The coding prompts state the run's design
+//! bounds (the same [`crate::bounds::DesignBounds`] the validator enforces), and
+//! [`LlmHandle::preflight`] checks the server, key, model and context against the run's
+//! largest prompt before any training.
 
 use std::path::Path;
 use std::sync::Arc;
@@ -62,6 +65,7 @@ fn tag(ctx: &OperatorContext<'_>, rng: &mut ChaCha8Rng) -> llm::CallTag {
             "generation {} island {}",
             ctx.generation, ctx.island
         )),
+        individual: None,
         seed: Some(rng.random()),
     }
 }
@@ -151,9 +155,12 @@ impl Critic for LlmCritic {
         };
         let tag = llm::CallTag {
             label: Some(format!("critique of {}", ind.id)),
+            individual: Some(ind.id),
             seed: Some(ind.id),
         };
-        // a failed critique is no critique: the child is still made, without guidance
+        // A failed critique is no critique: the child is still made, without guidance. The
+        // failure is in the call log, and a setup failure counts towards the client's
+        // consecutive-failure stop (`LlmHandle::halted`).
         self.op
             .critique(&critic_input, &tag)
             .ok()
@@ -161,9 +168,75 @@ impl Critic for LlmCritic {
     }
 }
 
+/// The LLM side of a run, for the caller: the client (pre-flight, halt state, call log) and
+/// the operator (prompts).
+#[derive(Clone, Debug)]
+pub struct LlmHandle {
+    /// The client every operator and the critic share.
+    pub client: Arc<llm::LlmClient>,
+    /// Mutation, crossover and critique prompts.
+    pub op: Arc<llm::LlmOperator>,
+}
+
+impl LlmHandle {
+    /// Check server, key, model and context before any training, with the largest prompt the
+    /// run will send: a crossover of `parents` copies of the largest seed (or the critique of
+    /// it, if that is longer).
+    pub fn preflight(
+        &self,
+        seeds: &[String],
+        parents: usize,
+    ) -> std::result::Result<llm::Preflight, llm::PreflightError> {
+        self.client.preflight(&self.largest_prompt(seeds, parents))
+    }
+
+    /// The largest prompt of a run whose designs are like `seeds`.
+    pub fn largest_prompt(&self, seeds: &[String], parents: usize) -> Vec<llm::Message> {
+        let largest = seeds
+            .iter()
+            .max_by_key(|s| s.len())
+            .cloned()
+            .unwrap_or_default();
+        let morph = llm::MorphologyInfo {
+            xml: largest,
+            fitness: Some(0.0),
+            structure_tree: String::new(),
+            critic_output: String::new(),
+        };
+        let crossover = self
+            .op
+            .crossover_messages(&vec![morph.clone(); parents.max(2)], "none yet")
+            .unwrap_or_default();
+        let critic = self
+            .op
+            .critic_messages(&llm::CriticInput {
+                morphology: morph,
+                rollout_statistics: String::new(),
+            })
+            .unwrap_or_default();
+        let size = |m: &[llm::Message]| m.iter().map(|x| x.content.len()).sum::<usize>();
+        if size(&critic) > size(&crossover) {
+            critic
+        } else {
+            crossover
+        }
+    }
+
+    /// `Some(error)` once the client stopped calling after too many consecutive setup
+    /// failures: the run should stop at its last checkpoint.
+    pub fn halted(&self) -> Option<llm::LlmError> {
+        self.client.halted()
+    }
+}
+
 /// Swaps the LLM operators and critic into `parts` (which must already hold the run's
-/// validator), logging calls to `run_dir/llm_calls.jsonl`.
-pub fn install(config: &EvolutionConfig, run_dir: &Path, parts: &mut Components) -> Result<()> {
+/// validator), logging calls to `run_dir/llm_calls.jsonl`; the coding prompts state the
+/// config's design bounds.
+pub fn install(
+    config: &EvolutionConfig,
+    run_dir: &Path,
+    parts: &mut Components,
+) -> Result<LlmHandle> {
     let err = |e: &dyn std::fmt::Display| EvolutionError::Config(format!("LLM operator: {e}"));
     std::fs::create_dir_all(run_dir).map_err(|e| EvolutionError::io(run_dir, e))?;
     let log = Arc::new(llm::CallLog::open(run_dir.join("llm_calls.jsonl")).map_err(|e| err(&e))?);
@@ -177,17 +250,18 @@ pub fn install(config: &EvolutionConfig, run_dir: &Path, parts: &mut Components)
         None => llm::PromptSet::builtin(),
     }
     .map_err(|e| err(&e))?;
-    let op = Arc::new(llm::LlmOperator::new(
-        client,
-        Arc::new(prompts),
-        config.task.clone(),
-    ));
+    let op = Arc::new(
+        llm::LlmOperator::new(Arc::clone(&client), Arc::new(prompts), config.task.clone())
+            .with_design_bounds(crate::setup::bounds(config).describe()),
+    );
     let variation = Arc::new(LlmVariation {
         op: Arc::clone(&op),
         validator: Arc::clone(&parts.validator),
     });
     parts.mutate = variation.clone();
     parts.crossover = Some(variation);
-    parts.critic = Some(Arc::new(LlmCritic { op }));
-    Ok(())
+    parts.critic = Some(Arc::new(LlmCritic {
+        op: Arc::clone(&op),
+    }));
+    Ok(LlmHandle { client, op })
 }

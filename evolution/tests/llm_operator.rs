@@ -132,6 +132,14 @@ fn an_invalid_answer_is_repaired_and_the_child_is_canonical() {
         bodies[0].contains("thigh_joint"),
         "the parent's XML is in the prompt"
     );
+    // The system message states the bounds the validator enforces.
+    for line in DesignBounds::for_task("hopper").describe().lines() {
+        let escaped = serde_json::to_string(line).unwrap();
+        assert!(
+            bodies[0].contains(escaped.trim_matches('"')),
+            "bound {line:?} missing from the prompt"
+        );
+    }
     let repair = bodies[1]
         .rsplit("The previous answer failed")
         .next()
@@ -193,5 +201,27 @@ fn the_critic_answer_becomes_the_critique() {
         seen.lock().unwrap()[0].contains("1.25"),
         "the score is in the critic prompt"
     );
+    let _ = std::fs::remove_dir_all(dir);
+}
+
+#[test]
+fn the_preflight_prompt_is_a_crossover_of_k_copies_of_the_largest_seed() {
+    let (xml, _) = hopper();
+    let cfg = config("http://127.0.0.1:9/v1");
+    let dir = run_dir("largest");
+    let mut parts = setup::components(&cfg, setup::evaluator(&cfg, None)).unwrap();
+    let handle = llm_operators::install(&cfg, &dir, &mut parts).unwrap();
+    let prompt = handle.largest_prompt(&["<mujoco model=\"small\"/>".to_string(), xml.clone()], 4);
+    assert_eq!(prompt.len(), 2);
+    assert_eq!(
+        prompt[1]
+            .content
+            .matches("Sampled Morphology Information")
+            .count(),
+        3
+    );
+    assert_eq!(prompt[1].content.matches("thigh_joint").count() % 4, 0);
+    assert!(!prompt[1].content.contains("small"));
+    assert!(handle.halted().is_none());
     let _ = std::fs::remove_dir_all(dir);
 }

@@ -17,7 +17,7 @@ use llm::local_server::{
 };
 use llm::{
     ApiKey, CallContext, CallLog, CallTag, ChatRequest, LlmClient, LlmConfig, LlmError,
-    LlmOperator, Message, MorphologyInfo, PromptSet, extract_xml,
+    LlmOperator, Message, MorphologyInfo, Outcome, PreflightError, PromptSet, extract_xml,
 };
 use serde_json::json;
 
@@ -214,6 +214,124 @@ fn random_gguf_server_speaks_the_protocol() {
     let text = std::fs::read_to_string(log.path()).unwrap();
     assert!(!text.contains(SECRET));
     drop(server);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// A server for the random model on a small context (1024 tokens).
+fn small_context_server(python: PathBuf, name: &str) -> (LocalServer, PathBuf) {
+    let dir = temp_dir(name);
+    let model = dir.join("random-tiny.gguf");
+    make_random_gguf(&python, &model, 0).unwrap();
+    let server = LocalServer::start(&LocalServerConfig {
+        python,
+        model,
+        alias: "random-tiny".into(),
+        api_key: ApiKey::new(SECRET),
+        ctx: 1024,
+        ..LocalServerConfig::default()
+    })
+    .unwrap();
+    (server, dir)
+}
+
+#[test]
+fn llama_cpp_streams_the_same_answer_it_gives_whole() {
+    let Some(python) = python() else { return };
+    let (server, dir) = small_context_server(python, "real-stream");
+    let log = Arc::new(CallLog::open(dir.join("llm_calls.jsonl")).unwrap());
+    let client = |stream: bool| {
+        let config = LlmConfig {
+            stream,
+            temperature: 0.0,
+            max_tokens: 32,
+            ..config(server.base_url())
+        };
+        LlmClient::with_key(config, ApiKey::new(SECRET))
+            .unwrap()
+            .with_call_log(log.clone())
+    };
+    let req = ChatRequest::new(vec![
+        Message::system("You rewrite MuJoCo XML."),
+        Message::user("Make the hip range wider."),
+    ]);
+    let ctx = CallContext::new("stream").with_individual(5);
+    let streamed = client(true).chat(&req, &ctx).unwrap();
+    let whole = client(false).chat(&req, &ctx).unwrap();
+    assert_eq!(streamed.content, whole.content, "same seed, same bytes");
+    assert_eq!(streamed.finish_reason, whole.finish_reason);
+    assert_eq!(streamed.usage.completion_tokens, Some(32));
+    assert_eq!(streamed.usage.prompt_tokens, whole.usage.prompt_tokens);
+    assert_eq!(streamed.model.as_deref(), Some("random-tiny"));
+    let records = CallLog::read_records(log.path()).unwrap();
+    assert_eq!(
+        records
+            .iter()
+            .map(|r| (r.stream, r.outcome, r.individual))
+            .collect::<Vec<_>>(),
+        [
+            (true, Outcome::Truncated, Some(5)),
+            (false, Outcome::Truncated, Some(5))
+        ]
+    );
+    let first = records[0].first_event_s.unwrap();
+    assert!(first > 0.0 && first <= records[0].latency_s, "{records:?}");
+    assert_eq!(records[1].first_event_s, None);
+    drop(server);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn llama_cpp_preflight_reads_the_context_and_refuses_what_does_not_fit() {
+    let Some(python) = python() else { return };
+    let (server, dir) = small_context_server(python, "real-preflight");
+    let url = server.base_url().to_string();
+    let prompt = [
+        Message::system("s"),
+        Message::user("Make the hip range wider."),
+    ];
+    let keyed = |max_tokens: u32| {
+        let config = LlmConfig {
+            max_tokens,
+            ..config(&url)
+        };
+        LlmClient::with_key(config, ApiKey::new(SECRET)).unwrap()
+    };
+    // Fits: the listing's meta.n_ctx and the server's own count of the prompt.
+    let p = keyed(64).preflight(&prompt).unwrap();
+    assert_eq!(p.context, Some(1024));
+    assert!(p.prompt_tokens.is_some_and(|n| n > 5 && n < 200), "{p:?}");
+    assert!(p.models.iter().any(|m| m.id == "random-tiny"));
+    // The answer's room does not fit beside the prompt.
+    let err = keyed(1020).preflight(&prompt).unwrap_err();
+    assert!(
+        matches!(
+            err,
+            PreflightError::ContextTooSmall {
+                context: 1024,
+                max_tokens: 1020,
+                ..
+            }
+        ),
+        "{err}"
+    );
+    // The prompt alone is too long: llama.cpp's own 400 says so.
+    let huge = [Message::user("hip knee ankle ".repeat(2000))];
+    let err = keyed(16).preflight(&huge).unwrap_err();
+    assert!(
+        matches!(err, PreflightError::ContextTooSmall { prompt_tokens, .. } if prompt_tokens > 1024),
+        "{err}"
+    );
+    // No key: refused at the listing.
+    let anon = LlmClient::with_key(config(&url), None).unwrap();
+    let err = anon.preflight(&prompt).unwrap_err();
+    assert!(
+        matches!(err, PreflightError::Unauthorized { status: 401, .. }),
+        "{err}"
+    );
+    drop(server);
+    // The server is gone: unreachable.
+    let err = keyed(16).preflight(&prompt).unwrap_err();
+    assert!(matches!(err, PreflightError::Unreachable { .. }), "{err}");
     let _ = std::fs::remove_dir_all(&dir);
 }
 
