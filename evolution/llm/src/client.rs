@@ -707,20 +707,7 @@ impl LlmClient {
         };
         let probe = call.policy == Policy::Probe;
         if (empty || length) && !probe && call.length_retries < c.length_retries {
-            call.length_retries += 1;
-            let grown = ((f64::from(call.max_tokens) * c.length_retry_growth).ceil() as u32)
-                .max(call.max_tokens);
-            let why = if empty {
-                "empty answer"
-            } else {
-                "finish_reason \"length\""
-            };
-            rec.retry = Some(format!(
-                "{why} (finish_reason {:?}): retrying with {} {grown}",
-                comp.finish_reason.as_deref().unwrap_or("none"),
-                call.token_field
-            ));
-            call.max_tokens = grown;
+            rec.retry = Some(self.grow_token_limit(call, empty, comp.finish_reason.as_deref()));
             return Next::Again(Duration::ZERO);
         }
         if empty && !probe {
@@ -750,82 +737,83 @@ impl LlmClient {
         })
     }
 
+    /// Raise the call's token limit for a length retry; says why, for the log.
+    fn grow_token_limit(&self, call: &mut Call<'_>, empty: bool, finish: Option<&str>) -> String {
+        call.length_retries += 1;
+        let grown = ((f64::from(call.max_tokens) * self.config.length_retry_growth).ceil() as u32)
+            .max(call.max_tokens);
+        call.max_tokens = grown;
+        let why = if empty {
+            "empty answer"
+        } else {
+            "finish_reason \"length\""
+        };
+        format!(
+            "{why} (finish_reason {:?}): retrying with {} {grown}",
+            finish.unwrap_or("none"),
+            call.token_field
+        )
+    }
+
     /// What a failed attempt means: its outcome, message, error and whether to retry.
     fn failure(&self, failed: Failed, latency_s: f64) -> Failure {
-        let url = self.url.clone();
-        let c = &self.config;
-        let plain = |outcome, summary: String, retryable, error| Failure {
-            outcome,
-            summary,
-            http_status: None,
-            response: None,
-            retryable,
-            retry_after: None,
-            error,
-        };
-        match failed {
+        let (url, c) = (self.url.clone(), &self.config);
+        let (outcome, summary, error) = match failed {
             Failed::Status {
                 status,
                 body,
                 retry_after,
-            } => self.status_failure(status, &body, retry_after, latency_s),
-            Failed::Timeout(message) => plain(
+            } => return self.status_failure(status, &body, retry_after, latency_s),
+            Failed::Malformed {
+                status,
+                message,
+                body,
+            } => return malformed_failure(url, status, message, &body),
+            Failed::Timeout(m) => (
                 Outcome::Timeout,
-                format!("timed out after {} s: {message}", c.timeout_s),
-                true,
+                format!("timed out after {} s: {m}", c.timeout_s),
                 LlmError::Timeout {
                     url,
                     attempts: 0,
                     timeout_s: c.timeout_s,
                 },
             ),
-            Failed::IdleTimeout(message) => plain(
+            Failed::IdleTimeout(m) => (
                 Outcome::IdleTimeout,
-                format!("silent for {} s: {message}", c.idle_timeout_s),
-                true,
+                format!("silent for {} s: {m}", c.idle_timeout_s),
                 LlmError::IdleTimeout {
                     url,
                     attempts: 0,
                     idle_s: c.idle_timeout_s,
                 },
             ),
-            Failed::Connect(message) => plain(
+            Failed::Connect(m) => (
                 Outcome::ConnectError,
-                message.clone(),
-                true,
+                m.clone(),
                 LlmError::Connect {
                     url,
                     attempts: 0,
-                    message,
+                    message: m,
                 },
             ),
-            Failed::Transport(message) => plain(
+            Failed::Transport(m) => (
                 Outcome::TransportError,
-                message.clone(),
-                true,
+                m.clone(),
                 LlmError::RetriesExhausted {
                     url,
                     attempts: 0,
-                    last: message,
+                    last: m,
                 },
             ),
-            Failed::Malformed {
-                status,
-                message,
-                body,
-            } => Failure {
-                http_status: Some(status),
-                response: Some(snippet(&body, BODY_SNIPPET_CHARS)),
-                ..plain(
-                    Outcome::Malformed,
-                    message.clone(),
-                    false,
-                    LlmError::Malformed {
-                        url,
-                        message: format!("{message}; body: {}", snippet(&body, 200)),
-                    },
-                )
-            },
+        };
+        Failure {
+            outcome,
+            summary,
+            http_status: None,
+            response: None,
+            retryable: true,
+            retry_after: None,
+            error,
         }
     }
 
@@ -911,6 +899,22 @@ impl LlmClient {
             Some(log) => log.append(rec),
             None => Ok(()),
         }
+    }
+}
+
+/// A 2xx answer that is not a chat completion: not retried.
+fn malformed_failure(url: String, status: u16, message: String, body: &str) -> Failure {
+    Failure {
+        outcome: Outcome::Malformed,
+        summary: message.clone(),
+        http_status: Some(status),
+        response: Some(snippet(body, BODY_SNIPPET_CHARS)),
+        retryable: false,
+        retry_after: None,
+        error: LlmError::Malformed {
+            url,
+            message: format!("{message}; body: {}", snippet(body, 200)),
+        },
     }
 }
 

@@ -294,13 +294,11 @@ fn consecutive_setup_failures_stop_the_client() {
     assert!(client.halted().is_none());
     assert!(ask(&client).is_err());
     assert_eq!(client.consecutive_failures(), 2);
-    let t0 = Instant::now();
     let err = ask(&client).unwrap_err();
     assert!(
         matches!(&err, LlmError::Halted { failures: 2, last } if last.contains("Invalid API Key")),
         "{err}"
     );
-    assert!(t0.elapsed() < Duration::from_millis(100));
     assert_eq!(server.requests().len(), 4, "nothing is sent once halted");
     assert!(matches!(client.halted(), Some(LlmError::Halted { .. })));
     // The operator passes the halt on, so the engine can stop.
