@@ -52,6 +52,10 @@ enum Command {
 fn main() -> ExitCode {
     restore_default_sigpipe();
     let cli = Cli::parse();
+    // a worker keeps the default actions (it is killed with its group) and its threads for work
+    if !matches!(&cli.command, Command::Evolve(args) if args.is_worker()) {
+        stop_workers_on_interrupt();
+    }
     let result = match cli.command {
         Command::Check(args) => cmd::check::run(args),
         Command::Canon(args) => cmd::canon::run(args),
@@ -90,6 +94,36 @@ fn restore_default_sigpipe() {
     // SIGPIPE has no other effect on the process.
     unsafe {
         libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+    }
+}
+
+/// Ctrl-C (SIGINT), SIGTERM and SIGHUP stop this process's workers before it exits: local
+/// evaluation workers lead their own process groups (so a timeout can kill what they started),
+/// so the terminal's SIGINT does not reach them, and cluster jobs live outside the machine.
+/// A thread waits for the signal, kills every worker group and cancels the run's cluster jobs
+/// ([`evolution::evaluate::process::interrupt`]), then exits with 128 + the signal number as
+/// the default action would. A run directory is consistent at every moment (checkpoints are
+/// atomic), so `--resume` continues from the last finished generation.
+fn stop_workers_on_interrupt() {
+    #[cfg(unix)]
+    {
+        use signal_hook::consts::{SIGHUP, SIGINT, SIGTERM};
+        // the handlers are installed by the thread that waits for them: if either cannot be
+        // had, the default actions stay (and the kernel's death signal still ends workers)
+        let waiter = std::thread::Builder::new()
+            .name("signals".into())
+            .spawn(|| {
+                let Ok(mut signals) =
+                    signal_hook::iterator::Signals::new([SIGINT, SIGTERM, SIGHUP])
+                else {
+                    return;
+                };
+                if let Some(sig) = signals.forever().next() {
+                    evolution::evaluate::process::interrupt();
+                    std::process::exit(128 + sig);
+                }
+            });
+        drop(waiter);
     }
 }
 

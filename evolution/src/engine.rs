@@ -17,7 +17,6 @@ use rayon::prelude::*;
 use crate::config::EvolutionConfig;
 use crate::critic::{Critic, CritiqueInput};
 use crate::error::{EvolutionError, Result};
-use crate::evaluate::pool::evaluate_all;
 use crate::evaluate::{EvalRequest, EvalResult, Evaluator, PretrainRequest};
 use crate::individual::{Individual, IndividualId, Timings, best_first};
 use crate::migration::migrate_ring;
@@ -309,10 +308,12 @@ impl Engine {
                 )
             })
             .collect();
-        let workers = self.config.evaluation.effective_workers();
-        let results = evaluate_all(self.parts.evaluator.as_ref(), &requests, workers, &|| {
-            progress.evaluation_done()
-        });
+        let results =
+            self.parts
+                .evaluator
+                .evaluate_batch(&requests, self.config.evaluation.workers, &|| {
+                    progress.evaluation_done()
+                });
         state.evaluations += requests.len() as u64;
         let root = self.dir.root().to_path_buf();
         let rel = |p: Option<PathBuf>| {

@@ -76,12 +76,13 @@ pub fn evaluator(
     worker: Option<(PathBuf, Vec<String>)>,
 ) -> Arc<dyn Evaluator> {
     match worker {
-        Some((program, args)) if config.evaluation.subprocess => Arc::new(SubprocessEvaluator {
-            program,
-            args,
-            timeout: Duration::from_secs_f64(config.evaluation.timeout_seconds),
-            pretrain_timeout: None,
-        }),
+        Some((program, args)) if config.evaluation.subprocess => {
+            Arc::new(SubprocessEvaluator::local(
+                program,
+                args,
+                Duration::from_secs_f64(config.evaluation.timeout_seconds),
+            ))
+        }
         _ => Arc::new(rl_evaluator(config)),
     }
 }

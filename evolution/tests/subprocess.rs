@@ -28,10 +28,12 @@ fn request() -> EvalRequest {
 
 fn sh(script: &str, timeout: f64) -> SubprocessEvaluator {
     SubprocessEvaluator {
-        program: "sh".into(),
-        args: vec!["-c".into(), script.into()],
-        timeout: Duration::from_secs_f64(timeout),
         pretrain_timeout: Some(Duration::from_secs_f64(timeout)),
+        ..SubprocessEvaluator::local(
+            "sh",
+            vec!["-c".into(), script.into()],
+            Duration::from_secs_f64(timeout),
+        )
     }
 }
 
@@ -87,15 +89,10 @@ fn a_well_behaved_worker_answers() {
 
 #[test]
 fn a_missing_worker_program_is_a_rejection() {
-    let e = SubprocessEvaluator {
-        program: "/nonexistent/worker".into(),
-        args: vec![],
-        timeout: Duration::from_secs(1),
-        pretrain_timeout: None,
-    }
-    .evaluate(&request())
-    .error
-    .unwrap();
+    let e = SubprocessEvaluator::local("/nonexistent/worker", vec![], Duration::from_secs(1))
+        .evaluate(&request())
+        .error
+        .unwrap();
     assert!(e.contains("cannot start worker"), "{e}");
 }
 

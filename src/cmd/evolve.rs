@@ -21,6 +21,13 @@ pub struct Args {
     inner: Box<EvolveArgs>,
 }
 
+impl Args {
+    /// Whether this process is an evaluation worker (`--eval-worker`), not an engine.
+    pub fn is_worker(&self) -> bool {
+        self.inner.eval_worker.is_some()
+    }
+}
+
 /// The flags of `morphogen evolve`.
 #[derive(clap::Args)]
 pub struct EvolveArgs {

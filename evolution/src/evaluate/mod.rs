@@ -4,7 +4,10 @@
 //! evaluation can run in this thread ([`Evaluator`] implementations), in a killable child
 //! process ([`subprocess::SubprocessEvaluator`]), or later on another machine.
 
+pub mod executor;
 pub mod pool;
+pub mod process;
+pub mod slurm;
 pub mod subprocess;
 pub mod worker;
 
@@ -100,6 +103,23 @@ pub trait Evaluator: Send + Sync {
     fn pretrain(&self, req: &PretrainRequest) -> Result<PathBuf, String>;
     /// Evaluates one candidate.
     fn evaluate(&self, req: &EvalRequest) -> EvalResult;
+    /// Evaluates a whole generation, results in request order, calling `done` after each
+    /// evaluation (from any thread). `workers` is `evaluation.workers`: at most this many at
+    /// once, 0 for the evaluator's default. Default: [`pool::evaluate_all`] in this process,
+    /// one per core for 0.
+    fn evaluate_batch(
+        &self,
+        requests: &[EvalRequest],
+        workers: usize,
+        done: &(dyn Fn() + Sync),
+    ) -> Vec<EvalResult> {
+        let workers = if workers > 0 {
+            workers
+        } else {
+            std::thread::available_parallelism().map_or(1, |n| n.get())
+        };
+        pool::evaluate_all(self, requests, workers, done)
+    }
 }
 
 /// The two-stage rule shared by evaluators (§4.2): whether a child with stage-1 score

@@ -5,13 +5,14 @@ use std::panic::AssertUnwindSafe;
 
 use rayon::prelude::*;
 
+use super::executor::panic_text;
 use super::{EvalRequest, EvalResult, Evaluator};
 
 /// Evaluates every request with at most `workers` at once; results come back in request
 /// order. A panicking evaluation becomes a failed result naming the panic. `done` is called
 /// after each evaluation (from worker threads).
-pub fn evaluate_all(
-    evaluator: &dyn Evaluator,
+pub fn evaluate_all<E: Evaluator + ?Sized>(
+    evaluator: &E,
     requests: &[EvalRequest],
     workers: usize,
     done: &(dyn Fn() + Sync),
@@ -23,12 +24,7 @@ pub fn evaluate_all(
             .map(|req| {
                 let r = std::panic::catch_unwind(AssertUnwindSafe(|| evaluator.evaluate(req)))
                     .unwrap_or_else(|panic| {
-                        let msg = panic
-                            .downcast_ref::<String>()
-                            .cloned()
-                            .or_else(|| panic.downcast_ref::<&str>().map(|s| s.to_string()))
-                            .unwrap_or_else(|| "unknown panic".into());
-                        EvalResult::failed(format!("evaluation panicked: {msg}"))
+                        EvalResult::failed(format!("evaluation panicked: {}", panic_text(&panic)))
                     });
                 done();
                 r
