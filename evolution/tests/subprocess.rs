@@ -2,7 +2,8 @@
 //! rejection with its stderr, garbage output is a rejection, and a well-behaved worker's answer
 //! comes through. The workers are real processes (`sh`).
 
-use std::path::PathBuf;
+mod common;
+
 use std::time::{Duration, Instant};
 
 use evolution::evaluate::subprocess::SubprocessEvaluator;
@@ -10,20 +11,7 @@ use evolution::evaluate::worker::WorkerResponse;
 use evolution::evaluate::{EvalRequest, EvalResult, Evaluator};
 
 fn request() -> EvalRequest {
-    EvalRequest {
-        id: 1,
-        task: "hopper".into(),
-        backend: physics::Backend::Articulated,
-        xml: "<mujoco/>".into(),
-        parent_policy: None,
-        parent_fitness: None,
-        stage1_threshold: 0.3,
-        finetune_steps: 10,
-        episodes: 1,
-        horizon: 10,
-        policy_out: PathBuf::from("/nonexistent/p"),
-        seed: 1,
-    }
+    common::scripted_request(1)
 }
 
 fn sh(script: &str, timeout: f64) -> SubprocessEvaluator {

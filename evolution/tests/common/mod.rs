@@ -267,6 +267,24 @@ pub fn temp_dir(name: &str) -> PathBuf {
     d
 }
 
+/// An evaluation request for tests whose workers are scripts (they never read it closely).
+pub fn scripted_request(id: u64) -> EvalRequest {
+    EvalRequest {
+        id,
+        task: "hopper".into(),
+        backend: physics::Backend::Articulated,
+        xml: "<mujoco/>".into(),
+        parent_policy: None,
+        parent_fitness: None,
+        stage1_threshold: 0.3,
+        finetune_steps: 10,
+        episodes: 1,
+        horizon: 10,
+        policy_out: PathBuf::from("/nonexistent/p"),
+        seed: 1,
+    }
+}
+
 /// An individual without its wall-clock timings (for comparing runs).
 pub fn fingerprint(ind: &Individual) -> String {
     let mut i = ind.clone();
