@@ -14,7 +14,7 @@ use std::sync::Arc;
 use mjcf::Model;
 use serde::{Deserialize, Serialize};
 
-use crate::sim::{Backend, SimError, SimOptions, Simulator};
+use crate::sim::{Backend, Contact, SimError, SimOptions, Simulator};
 
 /// Why a cross-check could not run (as opposed to running and failing a tolerance).
 #[derive(Debug, thiserror::Error)]
@@ -133,6 +133,90 @@ pub struct Reference {
     pub energy: Vec<[f64; 2]>,
     /// Active contacts per row.
     pub ncon: Vec<usize>,
+    /// MuJoCo's own comparison window (from its perturbation spread), if the file has one.
+    #[serde(default)]
+    pub window: Option<Window>,
+    /// Every active MuJoCo contact per row, if the file records them.
+    #[serde(default)]
+    pub contacts: Option<Vec<Vec<RefContact>>>,
+    /// Significant digits of the stored trajectory (8 when absent).
+    #[serde(default)]
+    pub significant_digits: Option<u32>,
+}
+
+/// How long MuJoCo's trajectory stays reproducible: the generator reruns the scenario with
+/// every initial qvel raised and lowered by `perturbation` and records when the runs first
+/// differ by more than `threshold` in a qpos or qvel entry. Pointwise checks stop there.
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+pub struct Window {
+    /// The qvel perturbation (rad/s or m/s).
+    pub perturbation: f64,
+    /// The spread that ends the window.
+    pub threshold: f64,
+    /// The last row inside the window.
+    pub rows: usize,
+    /// The time of that row (s).
+    pub seconds: f64,
+    /// Per joint tree (a child of the world with its subtree), its own window on its own
+    /// coordinates; empty for a single tree.
+    #[serde(default)]
+    pub trees: Vec<TreeWindow>,
+}
+
+/// The window of one joint tree.
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+pub struct TreeWindow {
+    /// Name of the tree's root body.
+    pub body: String,
+    /// The last row inside its window.
+    pub rows: usize,
+    /// The time of that row (s).
+    pub seconds: f64,
+}
+
+/// One MuJoCo contact, stored as `[geom1, geom2, dist, px, py, pz, nx, ny, nz]`.
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize, Serialize)]
+#[serde(from = "[f64; 9]", into = "[f64; 9]")]
+pub struct RefContact {
+    /// First geom.
+    pub geom1: usize,
+    /// Second geom.
+    pub geom2: usize,
+    /// Signed distance (negative = penetration) (m).
+    pub dist: f64,
+    /// Contact point, world frame (m).
+    pub pos: [f64; 3],
+    /// Normal from geom1 to geom2.
+    pub normal: [f64; 3],
+}
+
+impl From<[f64; 9]> for RefContact {
+    fn from(a: [f64; 9]) -> Self {
+        RefContact {
+            geom1: a[0] as usize,
+            geom2: a[1] as usize,
+            dist: a[2],
+            pos: [a[3], a[4], a[5]],
+            normal: [a[6], a[7], a[8]],
+        }
+    }
+}
+
+impl From<RefContact> for [f64; 9] {
+    fn from(c: RefContact) -> Self {
+        let (p, n) = (c.pos, c.normal);
+        [
+            c.geom1 as f64,
+            c.geom2 as f64,
+            c.dist,
+            p[0],
+            p[1],
+            p[2],
+            n[0],
+            n[1],
+            n[2],
+        ]
+    }
 }
 
 impl Reference {
@@ -188,6 +272,26 @@ impl Reference {
         if let Some(i) = self.qpos.iter().position(|q| q.len() != self.model.nq) {
             return Err(bad(format!("qpos row {i} has the wrong length")));
         }
+        if let Some(i) = self.qvel.iter().position(|v| v.len() != self.model.nv) {
+            return Err(bad(format!("qvel row {i} has the wrong length")));
+        }
+        if let Some(w) = &self.window {
+            let last = w.trees.iter().map(|t| t.rows).chain([w.rows]).max();
+            if last.is_some_and(|r| r >= rows) {
+                return Err(bad(format!(
+                    "the window ends past the last row {}",
+                    rows - 1
+                )));
+            }
+        }
+        if let Some(c) = &self.contacts
+            && c.len() != rows
+        {
+            return Err(bad(format!(
+                "contacts has {} rows, expected {rows}",
+                c.len()
+            )));
+        }
         if let Some(i) = self.ctrl.iter().position(|c| c.len() != self.model.nu) {
             return Err(bad(format!("ctrl row {i} has the wrong length")));
         }
@@ -237,7 +341,8 @@ pub enum ScenarioKind {
     Fluid,
     /// A robot dropped with zero control (hopper, ant): first contact and resting height.
     Drop,
-    /// Contacts under control (chaotic): pointwise over the first second only, informational.
+    /// Contacts under control (chaotic): first contact, and pointwise inside MuJoCo's
+    /// comparison window ([`Window`]).
     DrivenContact,
 }
 
@@ -268,6 +373,15 @@ pub struct Tolerance {
     pub first_contact: Option<f64>,
     /// |Δ final torso (body 1) height| (m).
     pub rest_height: Option<f64>,
+    /// max |Δqpos| and max |Δqvel| inside MuJoCo's comparison window ([`Window`]), for a
+    /// reference stored with 8 significant digits and for one with 12 or more.
+    pub state_window: Option<[f64; 2]>,
+    /// (row, geom pair) instances inside the window whose contact count differs from MuJoCo's.
+    pub contact_count: Option<f64>,
+    /// max distance between a contact point and MuJoCo's (m), inside the window.
+    pub contact_pos: Option<f64>,
+    /// max |Δ contact distance| against MuJoCo's (m), inside the window.
+    pub contact_depth: Option<f64>,
 }
 
 /// Only the model quantities are checked.
@@ -278,10 +392,35 @@ const MODEL_ONLY: Tolerance = Tolerance {
     x_displacement_rel: None,
     first_contact: None,
     rest_height: None,
+    state_window: None,
+    contact_count: None,
+    contact_pos: None,
+    contact_depth: None,
 };
 
-/// The tolerance table: one row per (kind, backend), the issues' targets. A scenario that a
-/// backend cannot meet gets a documented row in [`OVERRIDES`] instead of a looser target here.
+/// The articulated backend's pointwise limits inside MuJoCo's window, for every kind.
+const ARTICULATED_POINTWISE: Tolerance = Tolerance {
+    state_window: Some(ARTICULATED_STATE_WINDOW),
+    contact_count: Some(0.0),
+    contact_pos: Some(ARTICULATED_CONTACT),
+    contact_depth: Some(ARTICULATED_CONTACT),
+    ..MODEL_ONLY
+};
+
+/// max |Δqpos|, |Δqvel| the articulated backend must meet inside the window, for references
+/// with 8 and with 12 significant digits: 10× the worst it reaches (5e-8, the 8-digit
+/// rounding, and 5.1e-11; `docs/physics.md` §7). The issue's target is 1e-6.
+pub const ARTICULATED_STATE_WINDOW: [f64; 2] = [5e-7, 5e-10];
+
+/// Contact position and depth limit for the articulated backend (m), for its contacts at
+/// MuJoCo's states: 10× the worst matched box–box contact (9.9e-12 m). The issue's target is
+/// 1e-6.
+pub const ARTICULATED_CONTACT: f64 = 1e-10;
+
+/// The tolerance table: one row per (kind, backend). Rapier's rows hold the issues' targets;
+/// the articulated rows are 10× what that backend reaches (first contact: the same step),
+/// all tighter than the targets. A scenario that a backend cannot meet gets a documented row
+/// in [`OVERRIDES`] instead of a looser limit here.
 pub const TOLERANCES: &[(ScenarioKind, Backend, Tolerance)] = &[
     (
         ScenarioKind::ContactFree,
@@ -321,34 +460,34 @@ pub const TOLERANCES: &[(ScenarioKind, Backend, Tolerance)] = &[
         ScenarioKind::ContactFree,
         Backend::Articulated,
         Tolerance {
-            qpos_first_1s: Some(1e-5),
-            qpos_all: Some(1e-5),
-            ..MODEL_ONLY
+            qpos_first_1s: Some(5e-8),
+            qpos_all: Some(5e-8),
+            ..ARTICULATED_POINTWISE
         },
     ),
     (
         ScenarioKind::Fluid,
         Backend::Articulated,
         Tolerance {
-            x_displacement_rel: Some(0.02),
-            ..MODEL_ONLY
+            x_displacement_rel: Some(3e-8),
+            ..ARTICULATED_POINTWISE
         },
     ),
     (
         ScenarioKind::Drop,
         Backend::Articulated,
         Tolerance {
-            first_contact: Some(0.005),
-            rest_height: Some(0.005),
-            ..MODEL_ONLY
+            first_contact: Some(0.0),
+            rest_height: Some(5e-8),
+            ..ARTICULATED_POINTWISE
         },
     ),
     (
         ScenarioKind::DrivenContact,
         Backend::Articulated,
         Tolerance {
-            first_contact: Some(0.005),
-            ..MODEL_ONLY
+            first_contact: Some(0.0),
+            ..ARTICULATED_POINTWISE
         },
     ),
 ];
@@ -356,18 +495,264 @@ pub const TOLERANCES: &[(ScenarioKind, Backend, Tolerance)] = &[
 /// Documented per-scenario exceptions to [`TOLERANCES`]: (scenario, backend, check name,
 /// limit, reason). Each is the best the backend reaches, with the cause measured in
 /// `docs/fidelity.md`; the issue's target stays in [`TOLERANCES`].
-pub const OVERRIDES: &[(&str, Backend, &str, f64, &str)] = &[(
-    "c_hopper_zero",
-    Backend::Rapier,
-    "rest_height_m",
-    0.11,
-    "the hopper starts with knee and thigh exactly at their upper limit; with MuJoCo's limit \
+pub const OVERRIDES: &[(&str, Backend, &str, f64, &str)] = &[
+    (
+        "c_hopper_zero",
+        Backend::Rapier,
+        "rest_height_m",
+        0.11,
+        "the hopper starts with knee and thigh exactly at their upper limit; with MuJoCo's limit \
      dynamics rapier's soft limit deflects ~20x more under static load (a0/w^2 instead of \
      (1-d)/d a0/k), the knee hyperextends at landing and the robot ends lying with a straight \
      leg (torso 0.067 m) instead of folded (0.174 m); limits >= 1.5x stiffer give MuJoCo's \
      branch but delay the Ant's first contact by 20-90 ms and double the swimmer's error \
      (docs/fidelity.md)",
-)];
+    ),
+    (
+        "m_gap_sine",
+        Backend::Articulated,
+        "qpos_window",
+        7.400000e-03,
+        GAP_CAPSULE_BOX,
+    ),
+    (
+        "m_gap_sine",
+        Backend::Articulated,
+        "qvel_window",
+        5.400000e-01,
+        GAP_CAPSULE_BOX,
+    ),
+    (
+        "m_gap_sine",
+        Backend::Articulated,
+        "contacts_box-capsule_count_mismatch",
+        3.000000e+00,
+        GAP_CAPSULE_BOX,
+    ),
+    (
+        "m_gap_sine",
+        Backend::Articulated,
+        "contacts_box-capsule_pos_m",
+        6.500000e-10,
+        GAP_CAPSULE_BOX,
+    ),
+    (
+        "n_capsule_box",
+        Backend::Articulated,
+        "qpos_window",
+        2.200000e-03,
+        PAIRS_CAPSULE_BOX,
+    ),
+    (
+        "n_capsule_box",
+        Backend::Articulated,
+        "qvel_window",
+        3.500000e-02,
+        PAIRS_CAPSULE_BOX,
+    ),
+    (
+        "n_capsule_box",
+        Backend::Articulated,
+        "contacts_box-capsule_count_mismatch",
+        1.000000e+00,
+        PAIRS_CAPSULE_BOX,
+    ),
+    (
+        "n_capsule_box",
+        Backend::Articulated,
+        "contacts_box-capsule_pos_m",
+        1.700000e-08,
+        PAIRS_CAPSULE_BOX,
+    ),
+    (
+        "o_box_box",
+        Backend::Articulated,
+        "qvel_window",
+        9.300000e-08,
+        BOX_STACKS,
+    ),
+    (
+        "p_cylinder_pairs",
+        Backend::Articulated,
+        "rest_height_m",
+        8.100000e-03,
+        CYLINDER_PAIRS,
+    ),
+    (
+        "p_cylinder_pairs",
+        Backend::Articulated,
+        "qpos_window",
+        4.200000e-02,
+        CYLINDER_PAIRS,
+    ),
+    (
+        "p_cylinder_pairs",
+        Backend::Articulated,
+        "qvel_window",
+        5.200000e+00,
+        CYLINDER_PAIRS,
+    ),
+    (
+        "p_cylinder_pairs",
+        Backend::Articulated,
+        "contacts_box-cylinder_count_mismatch",
+        4.480000e+02,
+        CYLINDER_PAIRS,
+    ),
+    (
+        "p_cylinder_pairs",
+        Backend::Articulated,
+        "contacts_box-cylinder_pos_m",
+        9.000000e-04,
+        CYLINDER_PAIRS,
+    ),
+    (
+        "p_cylinder_pairs",
+        Backend::Articulated,
+        "contacts_box-cylinder_depth_m",
+        8.000000e-07,
+        CYLINDER_PAIRS,
+    ),
+    (
+        "p_cylinder_pairs",
+        Backend::Articulated,
+        "contacts_capsule-cylinder_count_mismatch",
+        2.300000e+01,
+        CYLINDER_PAIRS,
+    ),
+    (
+        "p_cylinder_pairs",
+        Backend::Articulated,
+        "contacts_capsule-cylinder_pos_m",
+        4.200000e-07,
+        CYLINDER_PAIRS,
+    ),
+    (
+        "p_cylinder_pairs",
+        Backend::Articulated,
+        "contacts_capsule-cylinder_depth_m",
+        2.300000e-09,
+        CYLINDER_PAIRS,
+    ),
+    (
+        "p_cylinder_pairs",
+        Backend::Articulated,
+        "contacts_cylinder-cylinder_count_mismatch",
+        6.000000e+00,
+        CYLINDER_PAIRS,
+    ),
+    (
+        "p_cylinder_pairs",
+        Backend::Articulated,
+        "contacts_cylinder-cylinder_pos_m",
+        8.500000e-04,
+        CYLINDER_PAIRS,
+    ),
+    (
+        "p_cylinder_pairs",
+        Backend::Articulated,
+        "contacts_cylinder-cylinder_depth_m",
+        6.200000e-07,
+        CYLINDER_PAIRS,
+    ),
+    (
+        "q_ellipsoid_pairs",
+        Backend::Articulated,
+        "rest_height_m",
+        1.500000e-04,
+        ELLIPSOID_PAIRS,
+    ),
+    (
+        "q_ellipsoid_pairs",
+        Backend::Articulated,
+        "qpos_window",
+        2.200000e-03,
+        ELLIPSOID_PAIRS,
+    ),
+    (
+        "q_ellipsoid_pairs",
+        Backend::Articulated,
+        "qvel_window",
+        5.100000e-02,
+        ELLIPSOID_PAIRS,
+    ),
+    (
+        "q_ellipsoid_pairs",
+        Backend::Articulated,
+        "contacts_box-ellipsoid_pos_m",
+        3.700000e-04,
+        ELLIPSOID_PAIRS,
+    ),
+    (
+        "q_ellipsoid_pairs",
+        Backend::Articulated,
+        "contacts_box-ellipsoid_depth_m",
+        6.900000e-07,
+        ELLIPSOID_PAIRS,
+    ),
+    (
+        "q_ellipsoid_pairs",
+        Backend::Articulated,
+        "contacts_capsule-ellipsoid_pos_m",
+        1.400000e-07,
+        ELLIPSOID_PAIRS,
+    ),
+    (
+        "q_ellipsoid_pairs",
+        Backend::Articulated,
+        "contacts_cylinder-ellipsoid_pos_m",
+        4.200000e-04,
+        ELLIPSOID_PAIRS,
+    ),
+    (
+        "q_ellipsoid_pairs",
+        Backend::Articulated,
+        "contacts_cylinder-ellipsoid_depth_m",
+        9.800000e-07,
+        ELLIPSOID_PAIRS,
+    ),
+    (
+        "q_ellipsoid_pairs",
+        Backend::Articulated,
+        "contacts_ellipsoid-ellipsoid_pos_m",
+        6.400000e-06,
+        ELLIPSOID_PAIRS,
+    ),
+    (
+        "q_ellipsoid_pairs",
+        Backend::Articulated,
+        "contacts_ellipsoid-ellipsoid_depth_m",
+        1.500000e-06,
+        ELLIPSOID_PAIRS,
+    ),
+    (
+        "n_capsule_box",
+        Backend::Rapier,
+        "rest_height_m",
+        4.000000e-02,
+        RAPIER_PAIRS,
+    ),
+    (
+        "q_ellipsoid_pairs",
+        Backend::Rapier,
+        "rest_height_m",
+        2.000000e-02,
+        RAPIER_PAIRS,
+    ),
+];
+
+/// Why `m_gap_sine` misses the articulated limits.
+const GAP_CAPSULE_BOX: &str = "capsule-box: at MuJoCo's states our routine (golden-section minimiser of the box distance plus end spheres) makes MuJoCo's contacts in 192 of 195 (row, pair) instances inside the window (points to 4.3e-10 m); in the other 3 (from t = 1.148 s, the foot across a platform edge) MuJoCo's feature-based second-contact rule gives 2 contacts where we give 1, and from there the trajectory separates (docs/physics.md section 5)";
+/// Why `n_capsule_box` misses the articulated limits.
+const PAIRS_CAPSULE_BOX: &str = "capsule-box: at MuJoCo's states our contacts equal MuJoCo's in 1454 of 1455 (row, pair) instances (points to 1.1e-8 m, the golden-section tolerance; depths to 1.2e-12 m); at t = 0.956 s a capsule tilting off a box corner gets 3 contacts where MuJoCo's feature-based rule gives 2, and from there the trajectory separates (docs/physics.md section 5)";
+/// Why `o_box_box` misses the articulated limits.
+const BOX_STACKS: &str = "box stacks with 4-8 contacts each: qvel inside the window reaches 6.2e-8 (qpos 2.2e-10; every contact at MuJoCo's states to 1e-11 m); the stiff multi-contact impacts amplify the solver-tolerance differences more than the robots do (docs/physics.md section 7)";
+/// Why `p_cylinder_pairs` misses the articulated limits.
+const CYLINDER_PAIRS: &str = "cylinder pairs other than cylinder-plane and sphere-cylinder go through parry's GJK/EPA (f64, one contact); MuJoCo 4's multi-contact convex collider gives 2-4 for a cylinder flat on a box, capsule or cylinder, so counts differ from the first such contact and the trajectory separates (docs/physics.md section 5)";
+/// Why `q_ellipsoid_pairs` misses the articulated limits.
+const ELLIPSOID_PAIRS: &str = "ellipsoid pairs other than ellipsoid-plane go through parry's GJK/EPA (f64): counts and depths agree with MuJoCo's at its states (one contact, depth to 1e-6 m, MuJoCo's ccd_tolerance), but the points differ by up to 2.8e-4 m (EPA witness points on flat faces), so the trajectory separates within 0.1 s (docs/physics.md section 5)";
+/// Why rapier misses the rest height of the contact-pair scenes.
+const RAPIER_PAIRS: &str = "the contact-pair scenes end after 1 s with bodies still sliding and rolling; rapier's stiffer contacts and one-sided friction model leave body 1 1.5-3.2 cm from MuJoCo's (docs/fidelity.md)";
 
 /// The tolerance row for a kind and backend.
 pub fn tolerance(kind: ScenarioKind, backend: Backend) -> Tolerance {
@@ -447,6 +832,38 @@ pub struct Metrics {
     pub mean_ncon_ref: f64,
     /// Ours.
     pub mean_ncon_ours: f64,
+    /// End of MuJoCo's comparison window (s), if the reference has one.
+    pub window_s: Option<f64>,
+    /// max |Δqpos| inside the window (each joint tree inside its own window).
+    pub max_dqpos_window: f64,
+    /// max |Δqvel| inside the window.
+    pub max_dqvel_window: f64,
+    /// Contact-by-contact comparison per pair of geom types at MuJoCo's stored states (the
+    /// collider alone), if the reference records contacts.
+    pub contact_pairs: Vec<ContactStats>,
+}
+
+/// Our contacts against MuJoCo's for one pair of geom types, inside the window.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ContactStats {
+    /// The geom types, e.g. `box-capsule` (sorted).
+    pub pair: String,
+    /// (row, geom pair) instances where either simulator has a contact.
+    pub instances: usize,
+    /// Instances whose contact count differs.
+    pub count_mismatch: usize,
+    /// Time of the first count mismatch (s).
+    pub first_mismatch_s: Option<f64>,
+    /// At the first mismatch: the two geoms and the contact counts, ours then MuJoCo's.
+    pub first_mismatch: Option<(usize, usize, usize, usize)>,
+    /// Contacts matched (nearest point) in instances with equal counts.
+    pub matched: usize,
+    /// max distance between matched contact points (m).
+    pub max_pos_err: f64,
+    /// max |Δ distance| of matched contacts (m).
+    pub max_depth_err: f64,
+    /// max |Δ normal| of matched contacts.
+    pub max_normal_err: f64,
 }
 
 /// The result of one scenario.
@@ -518,7 +935,7 @@ pub fn run(
 pub fn run_with(
     reference: &Reference,
     backend: Backend,
-    make: impl FnOnce(Arc<Model>) -> Result<Box<dyn Simulator>, SimError>,
+    make: impl Fn(Arc<Model>) -> Result<Box<dyn Simulator>, SimError>,
 ) -> Result<Report, CrosscheckError> {
     let scenario = reference.scenario.clone();
     let sim_err = |source| CrosscheckError::Sim {
@@ -549,33 +966,9 @@ pub fn run_with(
         .map_err(sim_err)?;
 
     let rows = reference.qpos.len();
-    let mut ours_qpos: Vec<Vec<f64>> = Vec::with_capacity(rows);
-    let mut ours_com: Vec<[f64; 3]> = Vec::with_capacity(rows);
-    let mut ours_energy: Vec<[f64; 2]> = Vec::with_capacity(rows);
-    let mut ours_ncon: Vec<usize> = Vec::with_capacity(rows);
-    let mut ours_height: Vec<f64> = Vec::with_capacity(rows);
+    let mut ours = Recorded::new(rows);
     let mut work_ours = vec![0.0; rows];
-    let record = |sim: &dyn Simulator,
-                  q: &mut Vec<Vec<f64>>,
-                  c: &mut Vec<[f64; 3]>,
-                  e: &mut Vec<[f64; 2]>,
-                  n: &mut Vec<usize>,
-                  h: &mut Vec<f64>| {
-        q.push(sim.qpos().to_vec());
-        c.push(sim.com());
-        let en = sim.energy();
-        e.push([en.potential, en.kinetic]);
-        n.push(sim.contacts().len());
-        h.push(sim.xpos().get(1).map(|x| x[2]).unwrap_or(0.0));
-    };
-    record(
-        sim.as_ref(),
-        &mut ours_qpos,
-        &mut ours_com,
-        &mut ours_energy,
-        &mut ours_ncon,
-        &mut ours_height,
-    );
+    ours.push(sim.as_ref());
     let mut row = 0;
     for ctrl in &reference.ctrl {
         for _ in 0..reference.frame_skip {
@@ -584,16 +977,28 @@ pub fn run_with(
             row += 1;
             work_ours[row] = work_ours[row - 1]
                 + actuator_work(&model, sim.actuator_force(), &before, sim.qpos());
-            record(
-                sim.as_ref(),
-                &mut ours_qpos,
-                &mut ours_com,
-                &mut ours_energy,
-                &mut ours_ncon,
-                &mut ours_height,
-            );
+            ours.push(sim.as_ref());
         }
     }
+    let limits = RowLimits::new(&model, reference);
+    let (max_dqpos_window, max_dqvel_window) = window_errors(&model, reference, &ours, &limits);
+    let contact_pairs = match &reference.contacts {
+        Some(theirs) => {
+            let mine =
+                contacts_at_reference_states(reference, make(model.clone()).map_err(sim_err)?)
+                    .map_err(sim_err)?;
+            compare_contacts(&model, reference, theirs, &mine, &limits)?
+        }
+        None => Vec::new(),
+    };
+    let Recorded {
+        qpos: ours_qpos,
+        com: ours_com,
+        energy: ours_energy,
+        ncon: ours_ncon,
+        height: ours_height,
+        ..
+    } = ours;
 
     // Pointwise comparison.
     let mut max_1s = 0.0f64;
@@ -687,6 +1092,10 @@ pub fn run_with(
         total_mass_ours: model.total_mass(),
         mean_ncon_ref: reference.ncon.iter().sum::<usize>() as f64 / rows as f64,
         mean_ncon_ours: ours_ncon.iter().sum::<usize>() as f64 / rows as f64,
+        window_s: reference.window.as_ref().map(|w| w.seconds),
+        max_dqpos_window,
+        max_dqvel_window,
+        contact_pairs,
     };
     let kind = reference.kind();
     let tol = tolerance(kind, backend);
@@ -738,6 +1147,30 @@ pub fn run_with(
             l,
         );
     }
+    if let (Some([coarse, fine]), Some(_)) = (tol.state_window, &reference.window) {
+        let l = if reference.significant_digits.unwrap_or(8) >= 12 {
+            fine
+        } else {
+            coarse
+        };
+        check("qpos_window", metrics.max_dqpos_window, l);
+        check("qvel_window", metrics.max_dqvel_window, l);
+    }
+    for c in &metrics.contact_pairs {
+        if let Some(l) = tol.contact_count {
+            check(
+                &format!("contacts_{}_count_mismatch", c.pair),
+                c.count_mismatch as f64,
+                l,
+            );
+        }
+        if let Some(l) = tol.contact_pos {
+            check(&format!("contacts_{}_pos_m", c.pair), c.max_pos_err, l);
+        }
+        if let Some(l) = tol.contact_depth {
+            check(&format!("contacts_{}_depth_m", c.pair), c.max_depth_err, l);
+        }
+    }
     let pass = checks.iter().all(|c| c.pass);
     Ok(Report {
         scenario: reference.scenario.clone(),
@@ -749,6 +1182,214 @@ pub fn run_with(
         checks,
         pass,
     })
+}
+
+/// Our trajectory, one entry per reference row.
+struct Recorded {
+    qpos: Vec<Vec<f64>>,
+    qvel: Vec<Vec<f64>>,
+    com: Vec<[f64; 3]>,
+    energy: Vec<[f64; 2]>,
+    ncon: Vec<usize>,
+    height: Vec<f64>,
+}
+
+impl Recorded {
+    fn new(rows: usize) -> Self {
+        Recorded {
+            qpos: Vec::with_capacity(rows),
+            qvel: Vec::with_capacity(rows),
+            com: Vec::with_capacity(rows),
+            energy: Vec::with_capacity(rows),
+            ncon: Vec::with_capacity(rows),
+            height: Vec::with_capacity(rows),
+        }
+    }
+
+    fn push(&mut self, sim: &dyn Simulator) {
+        self.qpos.push(sim.qpos().to_vec());
+        self.qvel.push(sim.qvel().to_vec());
+        self.com.push(sim.com());
+        let en = sim.energy();
+        self.energy.push([en.potential, en.kinetic]);
+        self.ncon.push(sim.contacts().len());
+        self.height
+            .push(sim.xpos().get(1).map(|x| x[2]).unwrap_or(0.0));
+    }
+}
+
+/// Our collider's contacts at each of MuJoCo's stored states: the collider compared on its
+/// own, free of the trajectory's drift.
+fn contacts_at_reference_states(
+    reference: &Reference,
+    mut sim: Box<dyn Simulator>,
+) -> Result<Vec<Vec<Contact>>, SimError> {
+    reference
+        .qpos
+        .iter()
+        .zip(&reference.qvel)
+        .map(|(q, v)| {
+            sim.set_state(q, v)?;
+            Ok(sim.contacts().to_vec())
+        })
+        .collect()
+}
+
+/// The last row of MuJoCo's comparison window for each body (its joint tree's window; the
+/// whole window when the reference has no per-tree windows; every row without a window).
+struct RowLimits {
+    body: Vec<usize>,
+}
+
+impl RowLimits {
+    fn new(model: &Model, reference: &Reference) -> Self {
+        let all = reference.qpos.len() - 1;
+        let body = (0..model.bodies.len())
+            .map(|b| {
+                let Some(w) = &reference.window else {
+                    return all;
+                };
+                if b == 0 {
+                    return all;
+                }
+                let mut root = b;
+                while model.bodies[root].parent != 0 {
+                    root = model.bodies[root].parent;
+                }
+                w.trees
+                    .iter()
+                    .find(|t| t.body == model.bodies[root].name)
+                    .map_or(w.rows, |t| t.rows)
+            })
+            .collect();
+        RowLimits { body }
+    }
+}
+
+/// (max |Δqpos|, max |Δqvel|), each coordinate inside its joint tree's window.
+fn window_errors(
+    model: &Model,
+    reference: &Reference,
+    ours: &Recorded,
+    limits: &RowLimits,
+) -> (f64, f64) {
+    let (mut dq, mut dv) = (0.0f64, 0.0f64);
+    if reference.window.is_none() {
+        return (dq, dv);
+    }
+    for j in &model.joints {
+        let last = limits.body[j.body];
+        let (nq, nv) = (j.kind.nq(), j.kind.nv());
+        for r in 0..=last {
+            for k in j.qpos_adr..j.qpos_adr + nq {
+                dq = dq.max((ours.qpos[r][k] - reference.qpos[r][k]).abs());
+            }
+            for k in j.dof_adr..j.dof_adr + nv {
+                dv = dv.max((ours.qvel[r][k] - reference.qvel[r][k]).abs());
+            }
+        }
+    }
+    (dq, dv)
+}
+
+fn dist3(a: [f64; 3], b: [f64; 3]) -> f64 {
+    (0..3).map(|k| (a[k] - b[k]).powi(2)).sum::<f64>().sqrt()
+}
+
+/// Our contacts (at MuJoCo's states) against MuJoCo's, row by row inside the window, per geom
+/// pair: counts, and for equal counts each MuJoCo contact against our nearest unmatched one.
+fn compare_contacts(
+    model: &Model,
+    reference: &Reference,
+    theirs: &[Vec<RefContact>],
+    mine: &[Vec<Contact>],
+    limits: &RowLimits,
+) -> Result<Vec<ContactStats>, CrosscheckError> {
+    let ngeom = model.geoms.len();
+    let key = |a: usize, b: usize| (a.min(b), a.max(b));
+    let mut stats: Vec<ContactStats> = Vec::new();
+    for (r, (t_row, m_row)) in theirs.iter().zip(mine).enumerate() {
+        if let Some(c) = t_row.iter().find(|c| c.geom1 >= ngeom || c.geom2 >= ngeom) {
+            return Err(CrosscheckError::Format {
+                scenario: reference.scenario.clone(),
+                what: format!(
+                    "row {r}: contact geom {} out of range",
+                    c.geom1.max(c.geom2)
+                ),
+            });
+        }
+        let mut pairs: Vec<(usize, usize)> = t_row
+            .iter()
+            .map(|c| key(c.geom1, c.geom2))
+            .chain(m_row.iter().map(|c| key(c.geom1, c.geom2)))
+            .collect();
+        pairs.sort_unstable();
+        pairs.dedup();
+        for (g1, g2) in pairs {
+            let (b1, b2) = (model.geoms[g1].body, model.geoms[g2].body);
+            if r > limits.body[b1].min(limits.body[b2]) {
+                continue;
+            }
+            let mut names = [
+                model.geoms[g1].kind.mjcf_name(),
+                model.geoms[g2].kind.mjcf_name(),
+            ];
+            names.sort_unstable();
+            let pair = names.join("-");
+            let i = match stats.iter().position(|s| s.pair == pair) {
+                Some(i) => i,
+                None => {
+                    stats.push(ContactStats {
+                        pair,
+                        instances: 0,
+                        count_mismatch: 0,
+                        first_mismatch_s: None,
+                        first_mismatch: None,
+                        matched: 0,
+                        max_pos_err: 0.0,
+                        max_depth_err: 0.0,
+                        max_normal_err: 0.0,
+                    });
+                    stats.len() - 1
+                }
+            };
+            let s = &mut stats[i];
+            s.instances += 1;
+            let t: Vec<&RefContact> = t_row
+                .iter()
+                .filter(|c| key(c.geom1, c.geom2) == (g1, g2))
+                .collect();
+            let mut m: Vec<&Contact> = m_row
+                .iter()
+                .filter(|c| key(c.geom1, c.geom2) == (g1, g2))
+                .collect();
+            if t.len() != m.len() {
+                s.count_mismatch += 1;
+                if s.first_mismatch_s.is_none() {
+                    s.first_mismatch_s = Some(reference.time[r]);
+                    s.first_mismatch = Some((g1, g2, m.len(), t.len()));
+                }
+                continue;
+            }
+            for c in t {
+                let (j, _) = m
+                    .iter()
+                    .enumerate()
+                    .map(|(j, o)| (j, dist3(o.pos, c.pos)))
+                    .min_by(|a, b| a.1.total_cmp(&b.1))
+                    .expect("equal counts");
+                let o = m.swap_remove(j);
+                let sign = if o.geom1 == c.geom1 { 1.0 } else { -1.0 };
+                let n = o.normal.map(|x| sign * x);
+                s.matched += 1;
+                s.max_pos_err = s.max_pos_err.max(dist3(o.pos, c.pos));
+                s.max_depth_err = s.max_depth_err.max((o.dist - c.dist).abs());
+                s.max_normal_err = s.max_normal_err.max(dist3(n, c.normal));
+            }
+        }
+    }
+    stats.sort_by(|a, b| a.pair.cmp(&b.pair));
+    Ok(stats)
 }
 
 /// Work done by the actuators over one step: Σ force · Δq on their joints.
@@ -825,6 +1466,29 @@ impl Report {
             "  model: mass rel err {:.2e}, inertia rel err {:.2e}, total mass {:.6} vs {:.6} kg\n",
             m.mass_max_rel_err, m.inertia_max_rel_err, m.total_mass_ref, m.total_mass_ours
         );
+        if let Some(w) = m.window_s {
+            s += &format!(
+                "  inside MuJoCo's window (first {w} s): max |dqpos| {:.3e}, max |dqvel| {:.3e}\n",
+                m.max_dqpos_window, m.max_dqvel_window
+            );
+        }
+        for c in &m.contact_pairs {
+            s += &format!(
+                "  contacts {}: {} instances, {} count mismatches (first at {}{}), {} matched: \
+                 max |dpos| {:.3e} m, |ddist| {:.3e} m, |dnormal| {:.3e}\n",
+                c.pair,
+                c.instances,
+                c.count_mismatch,
+                opt(c.first_mismatch_s),
+                c.first_mismatch
+                    .map(|(g1, g2, o, t)| format!(", geoms {g1}-{g2}: {o} ours vs {t}"))
+                    .unwrap_or_default(),
+                c.matched,
+                c.max_pos_err,
+                c.max_depth_err,
+                c.max_normal_err
+            );
+        }
         for c in &self.checks {
             s += &format!(
                 "  [{}] {} = {:.3e} (limit {:.3e}{})\n",

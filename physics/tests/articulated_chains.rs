@@ -1,6 +1,7 @@
 //! The articulated backend against MuJoCo 4.0.1 on the contact-free hinge chains (RK4 at the
 //! reference time step): the core dynamics (kinematics, CRBA + sparse LDLᵀ, RNE, motors, RK4)
-//! must follow MuJoCo within 1e-5 rad over the whole 4 s, and the energy must match.
+//! must follow MuJoCo over the whole 4 s. The limits are 10× what the backend reaches
+//! (`docs/physics.md` §7); the reached errors are the references' 8-digit rounding.
 
 mod articulated_support;
 
@@ -32,16 +33,16 @@ fn check_chain(name: &str, la: LinearAlgebra) {
         "{name} ({la:?}): max |dq| 1 s {worst_1s:.3e}, 4 s {worst:.3e}; max |dE| {worst_energy:.3e} J; max |dxpos| {worst_xpos:.3e} m"
     );
     assert!(
-        worst <= 1e-5,
+        worst <= 5e-8,
         "{name}: max |dqpos| = {worst:e} rad over 4 s"
     );
-    // the stored energies have 8 significant digits of ~190 J
+    // the stored energies have 8 significant digits of ~190 J (reached: 5.2e-6 J)
     assert!(
-        worst_energy <= 1e-4,
+        worst_energy <= 5e-5,
         "{name}: max energy error {worst_energy:e} J"
     );
     assert!(
-        worst_xpos <= 1e-5,
+        worst_xpos <= 5e-7,
         "{name}: max body position error {worst_xpos:e} m"
     );
 }
@@ -73,27 +74,27 @@ fn chain_model_quantities_match_the_reference() {
 }
 
 /// The chain files also store MuJoCo's end state with the Euler integrator at the same dt
-/// (full precision): semi-implicit Euler must land on it.
+/// (`checks.euler_qpos_end`, full precision): semi-implicit Euler must land on it.
 #[test]
 fn chains_follow_mujoco_euler() {
     for name in ["a_chain3_swing", "b_chain3_torque"] {
         let mut r = load(name);
         assert!(r.xml.contains("integrator=\"RK4\""));
         r.xml = r.xml.replace("integrator=\"RK4\"", "integrator=\"Euler\"");
-        let expect: Vec<f64> =
-            r.json["checks"]["integrator_energy_drift_dt_0.002"]["Euler"]["qpos_end"]
-                .as_array()
-                .unwrap()
-                .iter()
-                .map(|v| v.as_f64().unwrap())
-                .collect();
+        let expect: Vec<f64> = r.json["checks"]["euler_qpos_end"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|v| v.as_f64().unwrap())
+            .collect();
         for la in [LinearAlgebra::Dense, LinearAlgebra::Tree] {
             let mut sim = r.sim_la(la);
             let mut last = Vec::new();
             r.replay(sim.as_mut(), |_, s| last = s.qpos().to_vec());
             let err = max_abs_diff(&last, &expect);
             eprintln!("{name} Euler ({la:?}): end |dq| {err:.3e}");
-            assert!(err <= 1e-9, "{name}: Euler end state off by {err:e}");
+            // full-precision reference: reached 3.6e-15
+            assert!(err <= 3e-14, "{name}: Euler end state off by {err:e}");
         }
     }
 }

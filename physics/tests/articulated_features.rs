@@ -128,13 +128,19 @@ fn joints_follow_mujoco() {
         for la in [LinearAlgebra::Dense, LinearAlgebra::Tree] {
             let r = run(name, la);
             report(name, la, &r, 100);
+            // reached: 1.2e-14 (Euler) and 4.0e-9 (RK4); energy 1.4e-13 and 8.8e-9 J
+            let (dq, de) = if name == "joints_euler" {
+                (1.5e-13, 1.5e-12)
+            } else {
+                (4e-8, 9e-8)
+            };
             assert!(
-                max(&r.err) <= 1e-6,
+                max(&r.err) <= dq,
                 "{name} ({la:?}): trajectory off by {:e}",
                 max(&r.err)
             );
             assert!(
-                max(&r.energy_err) <= 1e-6,
+                max(&r.energy_err) <= de,
                 "{name}: energy off by {:e}",
                 max(&r.energy_err)
             );
@@ -147,8 +153,9 @@ fn primitives_on_a_plane_follow_mujoco() {
     for la in [LinearAlgebra::Dense, LinearAlgebra::Tree] {
         let r = run("primitives_plane", la);
         report("primitives_plane", la, &r, 60);
+        // reached: 5.2e-7
         assert!(
-            max(&r.err) <= 1e-5,
+            max(&r.err) <= 5e-6,
             "primitives: trajectory off by {:e}",
             max(&r.err)
         );
@@ -166,8 +173,9 @@ fn self_collision_follows_mujoco() {
         let r = run("self_collision", la);
         report("self_collision", la, &r, 60);
         assert!(r.self_contact, "the chain never touched itself");
+        // reached: 5.0e-14
         assert!(
-            max(&r.err) <= 1e-6,
+            max(&r.err) <= 5e-13,
             "self collision: trajectory off by {:e}",
             max(&r.err)
         );
@@ -189,6 +197,10 @@ fn hfield_drop_follows_mujoco() {
         for (body, adr) in [("sphere", 0usize), ("capsule", 7), ("box", 14)] {
             for k in 0..3 {
                 let (a, b) = (r.final_qpos[adr + k], r.ref_final[adr + k]);
+                eprintln!(
+                    "hfield_drop ({la:?}): {body} rest coordinate {k} off by {:.3e} m",
+                    (a - b).abs()
+                );
                 let tol = if k == 2 { 0.002 } else { 0.005 };
                 assert!(
                     (a - b).abs() <= tol,
@@ -204,8 +216,9 @@ fn box_terrain_follows_mujoco() {
     for la in [LinearAlgebra::Dense, LinearAlgebra::Tree] {
         let r = run("box_terrain", la);
         report("box_terrain", la, &r, 40);
+        // reached: 3.7e-13
         assert!(
-            max(&r.err) <= 1e-6,
+            max(&r.err) <= 4e-12,
             "box terrain: trajectory off by {:e}",
             max(&r.err)
         );

@@ -77,17 +77,19 @@ fn hopper_drop(la: LinearAlgebra) {
         out.final_qpos,
         r.qpos.last().unwrap()
     );
-    assert!(dt_contact <= 0.005, "first contact off by {dt_contact} s");
+    // reached: the same step, and the stored height to its 8 digits (3e-10 m)
+    assert!(dt_contact == 0.0, "first contact off by {dt_contact} s");
     assert!(
-        (z - z_ref).abs() <= 0.005,
+        (z - z_ref).abs() <= 5e-8,
         "resting torso height {z} vs MuJoCo {z_ref}"
     );
     // same soft-contact formulation: the whole 8 s trajectory follows MuJoCo pointwise. The
     // hopper starts exactly on two joint limits (q = 0 = range max), so whether a limit row is
     // active during the free fall is decided by 1e-16 rounding; the dense path rounds as
     // MuJoCo does, the tree path differently (same physics, a slightly different trajectory).
+    // Reached: 5.0e-8 (Dense, the references' rounding) and 1.7e-3 (Tree).
     let bound = if la == LinearAlgebra::Dense {
-        1e-5
+        5e-7
     } else {
         1e-2
     };
@@ -118,13 +120,14 @@ fn ant_drop(la: LinearAlgebra) {
          max |dq| first 1 s {:.3e}, whole run {:.3e}; max |dE| first 1 s {:.3e} J",
         out.worst_1s, out.worst_all, out.worst_energy_1s
     );
-    assert!(dt_contact <= 0.005, "first contact off by {dt_contact} s");
+    // reached: the same step, the stored height to its 8 digits, 4.8e-8 over the run
+    assert!(dt_contact == 0.0, "first contact off by {dt_contact} s");
     assert!(
-        (z - z_ref).abs() <= 0.005,
+        (z - z_ref).abs() <= 5e-8,
         "resting torso height {z} vs MuJoCo {z_ref}"
     );
     assert!(
-        out.worst_all <= 1e-5,
+        out.worst_all <= 5e-7,
         "ant trajectory off by {}",
         out.worst_all
     );
@@ -132,7 +135,7 @@ fn ant_drop(la: LinearAlgebra) {
     for (k, adr) in [8usize, 10, 12, 14].into_iter().enumerate() {
         let a = out.final_qpos[adr];
         let a_ref = r.qpos.last().unwrap()[adr];
-        assert!((a - a_ref).abs() < 0.01, "ankle {k}: {a} vs {a_ref}");
+        assert!((a - a_ref).abs() <= 5e-7, "ankle {k}: {a} vs {a_ref}");
     }
 }
 
@@ -162,9 +165,9 @@ fn swimmer_wave(la: LinearAlgebra) {
     let dx_ref = r.qpos.last().unwrap()[0] - r.initial_qpos[0];
     let rel = (dx - dx_ref).abs() / dx_ref.abs();
     eprintln!(
-        "swimmer ({la:?}): dx {dx:.5} vs {dx_ref:.5} ({:.3} %); max |dq| first 1 s {worst_1s:.3e}, whole run {worst_all:.3e}",
-        100.0 * rel
+        "swimmer ({la:?}): dx {dx:.5} vs {dx_ref:.5} (relative error {rel:.3e}); max |dq| first 1 s {worst_1s:.3e}, whole run {worst_all:.3e}"
     );
-    assert!(rel <= 0.02, "x displacement {dx} vs MuJoCo {dx_ref}");
-    assert!(worst_all <= 1e-5, "swimmer trajectory off by {worst_all}");
+    // reached: 5.4e-8 over the run (the references' rounding), the displacement to 3.3e-9
+    assert!(rel <= 3e-8, "x displacement {dx} vs MuJoCo {dx_ref}");
+    assert!(worst_all <= 5e-7, "swimmer trajectory off by {worst_all}");
 }

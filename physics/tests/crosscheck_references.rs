@@ -52,5 +52,16 @@ references!(
     b_chain3_torque,
     c_hopper_zero,
     e_swimmer_wave,
-    f_ant_zero
+    f_ant_zero,
+    g_hopper_sine,
+    h_hopper_random,
+    i_walker_sine,
+    j_walker_random,
+    k_ant_gait,
+    l_tree15_random,
+    m_gap_sine,
+    n_capsule_box,
+    o_box_box,
+    p_cylinder_pairs,
+    q_ellipsoid_pairs,
 );

@@ -6,14 +6,14 @@
 //!   the margin (at most 8); an edge axis makes one contact between the two supporting edges.
 //!   This is the scheme MuJoCo's own box–box collider describes.
 //! * Pairs with an ellipsoid or a cylinder that have no analytic collider (against spheres,
-//!   capsules, boxes, ellipsoids, cylinders): one contact from parry3d's GJK/EPA on the two
-//!   support functions (f32). MuJoCo's general convex collider may return up to 5 contacts
-//!   for these pairs.
+//!   capsules, boxes, ellipsoids, cylinders): one contact from parry's GJK/EPA on the two
+//!   support functions, in f64 (`parry3d-f64`; MuJoCo's convex collider is f64 too). MuJoCo's
+//!   multi-contact convex collider returns up to 4 contacts for flat cylinder pairs.
 
 use mjcf::GeomKind;
-use parry3d::math::{Pose, Rot3, Vector};
-use parry3d::query::contact::contact_support_map_support_map;
-use parry3d::shape::SupportMap;
+use parry3d_f64::math::{Pose, Rot3, Vector};
+use parry3d_f64::query::contact::contact_support_map_support_map;
+use parry3d_f64::shape::SupportMap;
 
 use super::{PreContact, Scene};
 use crate::articulated::spatial::*;
@@ -21,7 +21,7 @@ use crate::articulated::spatial::*;
 /// A primitive as a parry support map (local frame, z is the axis of capsules and cylinders).
 struct Primitive {
     kind: GeomKind,
-    size: [f32; 3],
+    size: [f64; 3],
 }
 
 impl SupportMap for Primitive {
@@ -60,8 +60,8 @@ impl SupportMap for Primitive {
 fn pose(pos: V3, mat: &M3) -> Pose {
     let q = mat_to_quat(mat);
     Pose::from_parts(
-        Vector::new(pos[0] as f32, pos[1] as f32, pos[2] as f32),
-        Rot3::from_xyzw(q[1] as f32, q[2] as f32, q[3] as f32, q[0] as f32).normalize(),
+        Vector::new(pos[0], pos[1], pos[2]),
+        Rot3::from_xyzw(q[1], q[2], q[3], q[0]).normalize(),
     )
 }
 
@@ -106,7 +106,7 @@ fn mat_to_quat(m: &M3) -> Q4 {
 }
 
 fn to_v3(v: Vector) -> V3 {
-    [v.x as f64, v.y as f64, v.z as f64]
+    [v.x, v.y, v.z]
 }
 
 /// Two convex primitives through GJK/EPA (one contact).
@@ -119,15 +119,14 @@ pub fn convex_convex(
 ) -> usize {
     let prim = |g: usize| Primitive {
         kind: s.geoms[g].kind,
-        size: s.geoms[g].size.map(|v| v as f32),
+        size: s.geoms[g].size,
     };
     let (p1, p2) = (pose(s.xpos[g1], &s.xmat[g1]), pose(s.xpos[g2], &s.xmat[g2]));
     let pos12 = p1.inv_mul(&p2);
-    let Some(c) = contact_support_map_support_map(&pos12, &prim(g1), &prim(g2), margin as f32)
-    else {
+    let Some(c) = contact_support_map_support_map(&pos12, &prim(g1), &prim(g2), margin) else {
         return 0;
     };
-    let dist = c.dist as f64;
+    let dist = c.dist;
     if dist > margin {
         return 0;
     }
