@@ -33,6 +33,8 @@ enum Command {
     Train(cmd::train::Args),
     /// Evaluate a trained controller.
     Eval(cmd::eval::Args),
+    /// Run a trained controller in real MuJoCo beside our simulator (needs MORPHOGEN_PYTHON).
+    ReplayMujoco(cmd::replay_mujoco::Args),
     /// Tree edit distance between two robots, or between bracket-notation trees on stdin.
     Ted(cmd::ted::Args),
     /// Pairwise structural (TED) and parameter (JSD) diversity of a set of robots.
@@ -61,6 +63,7 @@ fn main() -> ExitCode {
         Command::Rollout(args) => cmd::rollout::run(args),
         Command::Train(args) => cmd::train::run(args),
         Command::Eval(args) => cmd::eval::run(args),
+        Command::ReplayMujoco(args) => cmd::replay_mujoco::run(args),
         Command::Ted(args) => cmd::ted::run(args),
         Command::Diversity(args) => cmd::diversity::run(args),
         Command::Evolve(args) => cmd::evolve::run(args),

@@ -8,6 +8,7 @@
 pub mod articulated;
 pub mod bench;
 pub mod crosscheck;
+pub mod mujoco;
 pub mod rapier;
 pub mod sim;
 pub mod task;

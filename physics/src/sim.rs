@@ -84,6 +84,10 @@ pub enum SimError {
         /// Which quantity (e.g. `qvel[3] (joint thigh)`).
         what: String,
     },
+    /// An outside simulator process (real MuJoCo through its driver, [`crate::mujoco`])
+    /// failed or answered something unusable.
+    #[error("{0}")]
+    External(String),
     /// A velocity exceeded [`SimOptions::max_speed`].
     #[error("unstable simulation at t = {time:.4} s: {what} = {value:.3e} exceeds {limit:.3e}")]
     Runaway {

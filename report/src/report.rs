@@ -357,6 +357,8 @@ pub fn write_report(run_dir: &Path, opts: &ReportOptions) -> Result<ReportSummar
         md.push_str(&final_section(fr, run_dir, &out, &mut files)?);
     }
 
+    md.push_str(&mujoco_section(run_dir)?);
+
     // diversity (Table 4) and novelty (Table 3)
     md.push_str("## Diversity and novelty\n\n");
     let top_div: Vec<(String, String)> = run
@@ -426,4 +428,37 @@ pub fn write_report(run_dir: &Path, opts: &ReportOptions) -> Result<ReportSummar
         markdown: md_path,
         files,
     })
+}
+
+/// "Best design in MuJoCo": the `evolve --verify-mujoco` check, if the run has one.
+fn mujoco_section(run_dir: &Path) -> Result<String> {
+    let path = run_dir.join(rl::mujoco::CHECK_FILE);
+    let check = match rl::mujoco::MujocoCheck::read(run_dir) {
+        Ok(Some(c)) => c,
+        Ok(None) => return Ok(String::new()),
+        Err(e) => return Err(ReportError::format(&path, e.to_string())),
+    };
+    let r = &check.replay;
+    let mut s = format!(
+        "## Best design in MuJoCo\n\nIndividual {} and its policy, {} episodes of mean \
+         actions on our simulator and in MuJoCo 4.0.1 (same initial states; MuJoCo's reward \
+         summed from MuJoCo's own state):\n\n",
+        check.individual, r.episodes
+    );
+    s.push_str("| simulator | return | distance (m) | length |\n|---|---|---|---|\n");
+    for (name, side) in [("ours", &r.ours), ("MuJoCo", &r.mujoco)] {
+        s.push_str(&format!(
+            "| {name} | {:.1} ± {:.1} | {:.3} ± {:.3} | {:.0} |\n",
+            side.return_mean,
+            side.return_std,
+            side.distance_mean,
+            side.distance_std,
+            side.length_mean
+        ));
+    }
+    s.push_str(&format!(
+        "\nMuJoCo's return is {:.1} % of ours.\n\n",
+        100.0 * r.return_ratio
+    ));
+    Ok(s)
 }

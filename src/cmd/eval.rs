@@ -11,9 +11,9 @@ use physics::{Backend, TaskKind};
 use rl::evaluate::{EpisodeResult, EvalStats};
 use rl::{Checkpoint, RobotSetup};
 
-/// Arguments of `morphogen eval`.
+/// The trained policy and the robot to run it on (`eval`, `replay-mujoco`).
 #[derive(clap::Args)]
-pub struct Args {
+pub struct PolicyArgs {
     /// Robot MJCF file (default: the robot the policy was trained on).
     pub xml: Option<PathBuf>,
     /// Task (default: the policy's).
@@ -22,6 +22,14 @@ pub struct Args {
     /// Checkpoint directory, or a `train` output directory (its best/ checkpoint is used).
     #[arg(long)]
     pub policy: PathBuf,
+}
+
+/// Arguments of `morphogen eval`.
+#[derive(clap::Args)]
+pub struct Args {
+    /// The policy and the robot.
+    #[command(flatten)]
+    pub target: PolicyArgs,
     /// Episodes per seed.
     #[arg(long, default_value_t = 10)]
     pub episodes: usize,
@@ -53,15 +61,31 @@ fn checkpoint_dir(dir: &Path) -> anyhow::Result<PathBuf> {
     )
 }
 
-/// Runs the subcommand.
-pub fn run(args: Args) -> anyhow::Result<ExitCode> {
-    if args.episodes == 0 {
-        anyhow::bail!("--episodes must be at least 1");
-    }
+/// A checkpoint with its task and robot, as `eval` and `replay-mujoco` find them.
+pub struct Loaded {
+    /// The checkpoint directory.
+    pub dir: PathBuf,
+    /// The checkpoint.
+    pub ckpt: Checkpoint,
+    /// The task (the policy's).
+    pub task: TaskKind,
+    /// The robot file.
+    pub xml: PathBuf,
+    /// The robot.
+    pub model: mjcf::Model,
+    /// Its canonical hash.
+    pub hash: String,
+}
+
+/// Loads the checkpoint `args.policy` names (a checkpoint or a `train` output directory),
+/// checks `args.task` against it and loads the robot (`args.xml`, else the `robot.xml` it was
+/// trained on).
+pub fn load(args: &PolicyArgs) -> anyhow::Result<Loaded> {
+    let (task, xml) = (args.task, args.xml.as_deref());
     let dir = checkpoint_dir(&args.policy)?;
     let ckpt =
         Checkpoint::load(&dir).with_context(|| format!("loading checkpoint {}", dir.display()))?;
-    let task = args.task.unwrap_or(ckpt.meta.task);
+    let task = task.unwrap_or(ckpt.meta.task);
     if task != ckpt.meta.task {
         anyhow::bail!(
             "the policy in {} was trained on the {} task, not {task}",
@@ -69,8 +93,8 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             ckpt.meta.task
         );
     }
-    let xml = match &args.xml {
-        Some(p) => p.clone(),
+    let xml = match xml {
+        Some(p) => p.to_path_buf(),
         None => [dir.join("robot.xml"), dir.join("../robot.xml")]
             .into_iter()
             .find(|p| p.is_file())
@@ -83,6 +107,30 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     };
     let model = mjcf::parse_file(&xml).with_context(|| format!("loading {}", xml.display()))?;
     let hash = mjcf::canonical_hash(&model);
+    Ok(Loaded {
+        dir,
+        ckpt,
+        task,
+        xml,
+        model,
+        hash,
+    })
+}
+
+/// Runs the subcommand.
+pub fn run(args: Args) -> anyhow::Result<ExitCode> {
+    if args.episodes == 0 {
+        anyhow::bail!("--episodes must be at least 1");
+    }
+    let loaded = load(&args.target)?;
+    let (dir, ckpt, task, xml, hash) = (
+        loaded.dir,
+        loaded.ckpt,
+        loaded.task,
+        loaded.xml,
+        loaded.hash,
+    );
+    let model = loaded.model;
     let mut robot = RobotSetup::new(task, Arc::new(model), args.backend);
     if let Some(h) = args.horizon {
         robot.options.horizon = h;

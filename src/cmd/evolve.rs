@@ -83,6 +83,13 @@ pub struct EvolveArgs {
     /// The llm operator's server, model and prompts.
     #[command(flatten)]
     pub llm: super::llm_args::LlmArgs,
+    /// End with the best design and its policy run in real MuJoCo beside our simulator
+    /// (needs MORPHOGEN_PYTHON; written to mujoco_check.json, shown by `morphogen report`).
+    #[arg(long)]
+    pub verify_mujoco: bool,
+    /// Episodes of the --verify-mujoco check on each simulator.
+    #[arg(long, default_value_t = 10, requires = "verify_mujoco")]
+    pub verify_episodes: usize,
     /// No progress bar.
     #[arg(long, short)]
     pub quiet: bool,
@@ -225,6 +232,15 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             ],
         ))
     };
+    // fail before a long run, not after it
+    let mujoco_python = if args.verify_mujoco {
+        if args.verify_episodes == 0 {
+            anyhow::bail!("--verify-episodes must be at least 1");
+        }
+        Some(super::replay_mujoco::mujoco_python()?)
+    } else {
+        None
+    };
     let bar = Bar::new(args.quiet);
     let source_root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let mut engine = if let Some(dir) = &args.resume {
@@ -303,10 +319,63 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             t.reasoning_tokens
         );
     }
+    if let (Some(python), Some(best)) = (&mujoco_python, &state.best) {
+        let check = verify_in_mujoco(&engine, best, args.verify_episodes, python)?;
+        let r = &check.replay;
+        println!(
+            "best design in MuJoCo ({} episodes): return {:.1} vs ours {:.1} ({:.1} %), distance {:.3} m vs ours {:.3} m; {dir}/{}",
+            r.episodes,
+            r.mujoco.return_mean,
+            r.ours.return_mean,
+            100.0 * r.return_ratio,
+            r.mujoco.distance_mean,
+            r.ours.distance_mean,
+            rl::mujoco::CHECK_FILE
+        );
+    }
     println!("results in {dir}/: best.xml, individuals.jsonl, generations.csv, best/, policies/");
     println!(
         "continue with: morphogen evolve --resume {dir} --generations {}",
         state.generation + 5
     );
     Ok(ExitCode::SUCCESS)
+}
+
+/// Runs the best design's policy in MuJoCo and in our simulator (the run's task, backend and
+/// horizon) and writes the comparison to the run directory.
+fn verify_in_mujoco(
+    engine: &Engine,
+    best: &evolution::Individual,
+    episodes: usize,
+    python: &Path,
+) -> anyhow::Result<rl::mujoco::MujocoCheck> {
+    let config = engine.config();
+    let rel = best
+        .policy
+        .as_ref()
+        .with_context(|| format!("the best design (individual {}) has no policy", best.id))?;
+    let ckpt_dir = engine.dir().abs(rel);
+    let ckpt = rl::Checkpoint::load(&ckpt_dir)
+        .with_context(|| format!("loading the best design's policy {}", ckpt_dir.display()))?;
+    let model = evolution::codec::parse(&best.xml)
+        .map_err(|e| anyhow::anyhow!("the best design does not parse: {e}"))?;
+    let task: physics::TaskKind = config
+        .task
+        .parse()
+        .map_err(|e| anyhow::anyhow!("task {}: {e}", config.task))?;
+    let mut robot = rl::RobotSetup::new(task, std::sync::Arc::new(model), config.backend);
+    robot.options.horizon = config.fitness.horizon;
+    let spec = robot.tasks(1)?.remove(0).spec().clone();
+    let policy = ckpt.policy_for(&spec, &best.xml_hash)?;
+    let replay = rl::mujoco::replay_mujoco(&policy, &robot, episodes, config.seed, python)
+        .context("running the best design in MuJoCo")?;
+    let check = rl::mujoco::MujocoCheck {
+        individual: best.id,
+        fitness: best.fitness,
+        replay,
+    };
+    let path = engine.dir().root().join(rl::mujoco::CHECK_FILE);
+    evolution::rundir::write_atomic(&path, &serde_json::to_vec_pretty(&check)?)
+        .with_context(|| format!("writing {}", path.display()))?;
+    Ok(check)
 }

@@ -11,6 +11,7 @@ pub mod evolve;
 pub mod experiment;
 pub mod final_eval;
 pub mod llm_args;
+pub mod replay_mujoco;
 pub mod report;
 pub mod rollout;
 pub mod ted;

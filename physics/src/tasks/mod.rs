@@ -13,6 +13,7 @@ use std::sync::Arc;
 
 use mjcf::Model;
 
+use crate::mujoco::{DriverTask, MujocoDriver, MujocoSim, SharedDriver};
 use crate::sim::{Backend, SimError};
 use crate::task::{Task, TaskKind};
 
@@ -110,4 +111,31 @@ pub fn make(
 ) -> Result<Box<dyn Task>, TaskError> {
     let (setup, sim) = Setup::new(kind, model, backend, options)?;
     Ok(Box::new(LocomotionTask::new(setup, sim)))
+}
+
+/// Task `kind` for the robot in `model` with real MuJoCo as its simulator (through the driver
+/// process `python` runs, [`crate::mujoco`]): the same world, placement, observations, reward
+/// and termination as [`make`], computed from MuJoCo's states. Returns the task and the
+/// driver, whose [`MujocoDriver::episodes`] are MuJoCo's own account of the episodes run.
+pub fn make_in_mujoco(
+    kind: TaskKind,
+    model: Arc<Model>,
+    options: &TaskOptions,
+    python: &std::path::Path,
+) -> Result<(Box<dyn Task>, SharedDriver), TaskError> {
+    let (setup, mirror) = Setup::new(kind, model, Backend::Articulated, options)?;
+    let driver_task = DriverTask {
+        root_body: setup.robot.root_body,
+        frame_skip: setup.params.frame_skip,
+        control_dt: setup.control_dt,
+        alive_bonus: setup.params.alive_bonus,
+        ctrl_cost_weight: setup.params.ctrl_cost_weight,
+    };
+    let driver = Arc::new(std::sync::Mutex::new(MujocoDriver::spawn(
+        python,
+        &setup.model,
+        &driver_task,
+    )?));
+    let sim = MujocoSim::new(Arc::clone(&driver), mirror);
+    Ok((Box::new(LocomotionTask::new(setup, Box::new(sim))), driver))
 }
