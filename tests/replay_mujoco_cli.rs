@@ -164,3 +164,69 @@ fn without_mujoco_it_says_what_is_missing() {
     assert!(err.contains("cannot start"), "{err}");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// `evolve --verify-mujoco` ends a (tiny) run with the check on its best design, writes
+/// `mujoco_check.json` and prints both numbers; without MuJoCo it refuses before the run.
+#[test]
+fn evolve_verifies_its_best_design_in_mujoco() {
+    let dir = scratch("evolve");
+    let seeds = dir.join("seeds");
+    std::fs::create_dir_all(&seeds).unwrap();
+    let repo = Path::new(env!("CARGO_MANIFEST_DIR"));
+    std::fs::copy(
+        repo.join("assets/seeds/hopper/gym_hopper.xml"),
+        seeds.join("gym_hopper.xml"),
+    )
+    .unwrap();
+    let run = dir.join("run");
+    let (seeds_s, run_s) = (seeds.display().to_string(), run.display().to_string());
+    let args = [
+        "evolve",
+        "hopper",
+        "--generations",
+        "1",
+        "--islands",
+        "1",
+        "--offspring",
+        "1",
+        "--island-size",
+        "2",
+        "--pretrain-steps",
+        "256",
+        "--finetune-steps",
+        "128",
+        "--workers",
+        "1",
+        "--in-process",
+        "--seeds-dir",
+        &seeds_s,
+        "--out",
+        &run_s,
+        "-q",
+        "--verify-mujoco",
+        "--verify-episodes",
+        "3",
+    ];
+    let refused = morphogen(&args, None);
+    assert!(!refused.status.success());
+    assert!(String::from_utf8_lossy(&refused.stderr).contains("MORPHOGEN_PYTHON"));
+    assert!(!run.exists(), "the run must not start without MuJoCo");
+    let Some(py) = python() else { return };
+    let text = ok(&morphogen(&args, Some(&py)));
+    assert!(
+        text.contains("best design in MuJoCo (3 episodes)"),
+        "{text}"
+    );
+    let check: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(run.join("mujoco_check.json")).expect("mujoco_check.json"),
+    )
+    .unwrap();
+    let r = &check["replay"];
+    assert_eq!(r["episodes"], 3);
+    let (ours, theirs) = (
+        r["ours"]["return_mean"].as_f64().unwrap(),
+        r["mujoco"]["return_mean"].as_f64().unwrap(),
+    );
+    assert!(theirs >= 0.9 * ours, "MuJoCo {theirs} vs ours {ours}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
