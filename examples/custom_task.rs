@@ -19,7 +19,8 @@ use evolution::progress::NoProgress;
 use evolution::rng::{ChaCha8Rng, Purpose, normal, stream};
 use evolution::tasks::{BuiltinTask, TaskFactory};
 use evolution::{Engine, EvolutionConfig, codec, setup};
-use physics::{EnvSpec, Observation, SimError, Simulator, Task, Transition};
+use physics::{SimError, Simulator};
+use tasks::{EnvSpec, Observation, Task, Transition};
 
 /// The hopper world, rewarded for height.
 struct HighJump {

@@ -1,6 +1,6 @@
 //! MorphoGen-rs: the library crates under one roof, for users who embed the whole pipeline.
 //!
-//! XML → [`mjcf`] model → [`physics`] simulator and task → [`rl`] trainer → [`evolution`].
+//! XML → [`mjcf`] model → [`physics`] simulator → [`tasks`] task → [`rl`] trainer → [`evolution`].
 
 pub use evolution;
 pub use llm;
@@ -8,4 +8,5 @@ pub use mjcf;
 pub use physics;
 pub use report;
 pub use rl;
+pub use tasks;
 pub use ted;

@@ -5,8 +5,8 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::sync::Arc;
 
-use physics::tasks::{self, Trajectory};
-use physics::{Backend, TaskKind};
+use physics::Backend;
+use tasks::{TaskKind, Trajectory};
 
 fn repo(rel: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join(rel)

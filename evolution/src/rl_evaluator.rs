@@ -10,9 +10,9 @@ use std::path::PathBuf;
 use std::sync::Arc;
 use std::time::Instant;
 
-use physics::tasks::TaskOptions;
-use physics::{Backend, TaskKind};
+use physics::Backend;
 use rl::{Checkpoint, Flow, Policy, PolicyKind, PpoConfig, RobotSetup};
+use tasks::{TaskKind, TaskOptions};
 
 use crate::codec;
 use crate::evaluate::{EvalRequest, EvalResult, Evaluator, PretrainRequest, passes_stage1};
@@ -72,7 +72,7 @@ pub fn rollout_stats(
     let inference = bound.inference();
     let nu = task.spec().action_dim;
     let mut act =
-        |obs: &physics::Observation| inference.act_mean(&[obs]).unwrap_or_else(|_| vec![0.0; nu]);
+        |obs: &tasks::Observation| inference.act_mean(&[obs]).unwrap_or_else(|_| vec![0.0; nu]);
     collect(task.as_mut(), &mut act, seed, robot.options.horizon).map_err(|e| e.to_string())
 }
 

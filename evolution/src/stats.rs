@@ -4,7 +4,8 @@
 //! them as text.
 
 use mjcf::JointKind;
-use physics::{Observation, SimError, Task};
+use physics::SimError;
+use tasks::{Observation, Task};
 
 /// Per-joint statistic.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]

@@ -1,12 +1,12 @@
 //! Where designs are simulated: a [`TaskFactory`] builds the locomotion task for a compiled
-//! design. [`BuiltinTask`] gives the four paper benchmarks from `physics::tasks`; a program
+//! design. [`BuiltinTask`] gives the four paper benchmarks from `tasks`; a program
 //! with its own task implements the trait (see `examples/custom_task.rs`).
 
 use std::sync::Arc;
 
 use mjcf::Model;
-use physics::tasks::TaskOptions;
-use physics::{Backend, Task, TaskKind};
+use physics::Backend;
+use tasks::{Task, TaskKind, TaskOptions};
 
 /// Builds a task for a design.
 pub trait TaskFactory: Send + Sync {
@@ -44,7 +44,6 @@ impl TaskFactory for BuiltinTask {
     }
 
     fn make(&self, model: Arc<Model>) -> Result<Box<dyn Task>, String> {
-        physics::tasks::make(self.kind, model, self.backend, &self.options)
-            .map_err(|e| e.to_string())
+        tasks::make(self.kind, model, self.backend, &self.options).map_err(|e| e.to_string())
     }
 }

@@ -126,7 +126,7 @@ fn the_critic_reads_a_real_rollout() {
     let tasks = BuiltinTask::new("hopper", physics::Backend::Articulated).unwrap();
     let mut task = tasks.make(Arc::clone(&model)).unwrap();
     // full positive torque on every motor: joints end at a limit, motors saturate, it falls
-    let mut act = |_: &physics::Observation| vec![1.0f32; 3];
+    let mut act = |_: &tasks::Observation| vec![1.0f32; 3];
     let stats = collect(task.as_mut(), &mut act, 3, 1000).unwrap();
     assert!(stats.steps > 0 && stats.steps <= 1000);
     assert_eq!(stats.actuators.len(), 3);

@@ -1,19 +1,18 @@
-//! Simulation of MJCF robots behind one backend-neutral interface, and the locomotion tasks.
+//! Simulation of MJCF robots behind one backend-neutral interface.
 //!
 //! Data flows one way: an immutable [`mjcf::Model`] goes in, a [`Simulator`] (the mutable
-//! state) comes out; tasks wrap a simulator and nothing here reaches back into XML.
+//! state) comes out. Two backends: [`articulated`] (ours, the default) and `rapier` (rapier3d
+//! multibodies, behind the default-on cargo feature `rapier`). [`crosscheck`] replays MuJoCo
+//! reference rollouts through either; [`bench`] measures throughput. The locomotion tasks built
+//! on top live in the `tasks` crate.
 
 #![warn(missing_docs)]
 
 pub mod articulated;
 pub mod bench;
 pub mod crosscheck;
+#[cfg(feature = "rapier")]
 pub mod rapier;
 pub mod sim;
-pub mod task;
-pub mod tasks;
 
 pub use sim::{Backend, Contact, Energy, SimError, SimOptions, Simulator, build};
-pub use task::{
-    EnvSpec, GraphSpec, MAX_ACTUATORS_PER_NODE, Observation, StepInfo, Task, TaskKind, Transition,
-};

@@ -21,13 +21,17 @@ use mjcf::Model;
 pub enum Backend {
     /// Our tree-structured articulated-body solver (MuJoCo-style soft constraints).
     Articulated,
-    /// rapier3d multibodies.
+    /// rapier3d multibodies (needs the `rapier` cargo feature, on by default).
     Rapier,
 }
 
 impl Backend {
-    /// All backends, default first.
+    /// All backends this build has, default first.
+    #[cfg(feature = "rapier")]
     pub const ALL: [Backend; 2] = [Backend::Articulated, Backend::Rapier];
+    /// All backends this build has, default first (built without the `rapier` feature).
+    #[cfg(not(feature = "rapier"))]
+    pub const ALL: [Backend; 1] = [Backend::Articulated];
 
     /// The lowercase name used on the command line and in JSON.
     pub fn name(self) -> &'static str {
@@ -185,6 +189,15 @@ pub fn build(
 ) -> Result<Box<dyn Simulator>, SimError> {
     match backend {
         Backend::Articulated => crate::articulated::build(model, options),
+        #[cfg(feature = "rapier")]
         Backend::Rapier => crate::rapier::build(model, options),
+        #[cfg(not(feature = "rapier"))]
+        Backend::Rapier => {
+            let _ = (model, options);
+            Err(SimError::Unsupported {
+                backend,
+                what: "this build has no rapier backend (enable the `rapier` cargo feature of morphogen-physics)".into(),
+            })
+        }
     }
 }

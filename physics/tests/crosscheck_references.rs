@@ -38,6 +38,7 @@ macro_rules! references {
                 super::check(stringify!($reference), physics::Backend::Articulated);
             })*
         }
+        #[cfg(feature = "rapier")]
         mod rapier {
             $(#[test]
             fn $reference() {

@@ -1,6 +1,8 @@
 //! Contacts of the rapier backend on MJCF scenes: shapes at rest, height fields, friction
 //! combination, condim 1, and MuJoCo's filtering (parent/child, `<contact><exclude>`).
 
+#![cfg(feature = "rapier")]
+
 use std::sync::Arc;
 
 use physics::{Backend, SimOptions, Simulator, build};

@@ -2,6 +2,8 @@
 //! under random bang-bang control without an error, bad designs give an error value instead of
 //! a panic, the state follows MuJoCo's conventions, and runs are bit-identical across threads.
 
+#![cfg(feature = "rapier")]
+
 use std::path::PathBuf;
 use std::sync::Arc;
 

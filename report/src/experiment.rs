@@ -289,7 +289,7 @@ pub fn run_experiment(
     progress: &dyn ExperimentProgress,
 ) -> Result<ExperimentResults> {
     cfg.validate()?;
-    let kind: physics::TaskKind = task.parse().map_err(|e: String| ReportError::Config(e))?;
+    let kind: tasks::TaskKind = task.parse().map_err(|e: String| ReportError::Config(e))?;
     let started = Instant::now();
     let seeds = evolution::setup::load_seeds(seeds_dir)?;
     crate::error::create_dir(out)?;
@@ -730,8 +730,8 @@ fn superscript(n: usize) -> String {
 /// default definition; `docs/tasks.md`).
 fn return_note(task: &str) -> String {
     let bonus = task
-        .parse::<physics::TaskKind>()
-        .map(|k| physics::tasks::definition(k).alive_bonus)
+        .parse::<tasks::TaskKind>()
+        .map(|k| tasks::definition(k).alive_bonus)
         .ok();
     match bonus {
         Some(b) if b > 0.0 => format!(

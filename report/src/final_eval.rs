@@ -19,8 +19,9 @@ use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex};
 
-use physics::{Backend, TaskKind};
+use physics::Backend;
 use rl::{PolicyKind, PpoConfig, RobotSetup, RunOptions, RunSummary, Start};
+use tasks::TaskKind;
 
 use crate::error::{ReportError, Result, read_to_string, write_file};
 use crate::markdown::{Table, pm};
@@ -438,12 +439,12 @@ pub fn evaluate_designs(
             if let Some(h) = cfg.horizon {
                 robot.options.horizon = h;
             }
-            physics::tasks::make(task, robot.model.clone(), backend, &robot.options).map_err(
-                |e| ReportError::Design {
+            tasks::make(task, robot.model.clone(), backend, &robot.options).map_err(|e| {
+                ReportError::Design {
                     design: d.label.clone(),
                     message: e.to_string(),
-                },
-            )?;
+                }
+            })?;
             Ok(robot)
         })
         .collect::<Result<_>>()?;

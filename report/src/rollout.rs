@@ -4,8 +4,8 @@
 use std::path::Path;
 use std::sync::Arc;
 
-use physics::tasks::{self, Controller, TaskOptions, Trajectory};
-use physics::{Backend, Observation, TaskKind};
+use physics::Backend;
+use tasks::{Controller, Observation, TaskKind, TaskOptions, Trajectory};
 
 use crate::error::{ReportError, Result};
 

@@ -77,7 +77,7 @@ impl RunData {
     }
 
     /// The task the run evolved designs for.
-    pub fn task(&self) -> Result<physics::TaskKind> {
+    pub fn task(&self) -> Result<tasks::TaskKind> {
         self.config.task.parse().map_err(|e: String| {
             ReportError::BadRun(format!("{}: {e}", self.dir.join("config.json").display()))
         })

@@ -1,13 +1,13 @@
 //! What pictures and the viewer draw: a robot's bodies, geoms and joints, and one or more
 //! poses of its bodies in the world. A [`Scene`] comes from a compiled model (the reference
 //! pose, by forward kinematics over the body tree) or from a recorded rollout
-//! ([`physics::tasks::Trajectory`], one pose per control step).
+//! ([`tasks::Trajectory`], one pose per control step).
 //!
 //! Body indices exclude the world body (model body `i` is scene body `i − 1`), as in the
 //! trajectory format; world geoms (floor, terrain) have `body: None`.
 
 use mjcf::{Model, math};
-use physics::tasks::Trajectory;
+use tasks::Trajectory;
 
 /// A 3-vector.
 pub type V3 = [f64; 3];

@@ -5,12 +5,12 @@
 //! `cargo bench -p morphogen-rl --bench ppo`
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use physics::{EnvSpec, GraphSpec, TaskKind};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rl::buffer::RolloutBuffer;
 use rl::ppo::PpoUpdater;
 use rl::{Policy, PolicyKind, PpoConfig};
+use tasks::{EnvSpec, GraphSpec, TaskKind};
 
 fn chain_spec(n: usize) -> EnvSpec {
     EnvSpec {

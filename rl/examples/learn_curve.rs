@@ -11,8 +11,9 @@
 use std::sync::Arc;
 use std::time::Instant;
 
-use physics::{Backend, TaskKind};
+use physics::Backend;
 use rl::{Checkpoint, Flow, Policy, PolicyKind, PpoConfig, RobotSetup, Trainer, evaluate_robot};
+use tasks::TaskKind;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let args: Vec<String> = std::env::args().collect();

@@ -13,10 +13,11 @@
 use std::sync::Arc;
 use std::time::Instant;
 
-use physics::{Backend, TaskKind};
+use physics::Backend;
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rl::{Flow, Policy, PolicyKind, PpoConfig, RobotSetup, Trainer};
+use tasks::TaskKind;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let args: Vec<String> = std::env::args().collect();

@@ -11,12 +11,13 @@
 use std::sync::Arc;
 use std::time::Instant;
 
-use physics::{Backend, TaskKind};
+use physics::Backend;
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rl::buffer::RolloutBuffer;
 use rl::ppo::PpoUpdater;
 use rl::{Policy, PolicyKind, PpoConfig, RobotSetup};
+use tasks::TaskKind;
 
 fn median(mut v: Vec<f64>) -> f64 {
     v.sort_by(|a, b| a.total_cmp(b));

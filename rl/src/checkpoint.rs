@@ -10,7 +10,7 @@ use std::path::{Path, PathBuf};
 
 use burn::module::Module;
 use burn::store::ModuleRecord;
-use physics::{EnvSpec, TaskKind};
+use tasks::{EnvSpec, TaskKind};
 
 use crate::config::{PolicyKind, PpoConfig};
 use crate::error::{Result, RlError};

@@ -19,7 +19,7 @@ pub enum RlError {
     Sim(#[from] SimError),
     /// The task cannot run this robot, or its options are bad.
     #[error(transparent)]
-    Task(#[from] physics::tasks::TaskError),
+    Task(#[from] tasks::TaskError),
     /// Every environment kept failing: the design is unusable.
     #[error("simulation unstable: {0}")]
     Unstable(String),

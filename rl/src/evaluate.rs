@@ -4,8 +4,9 @@
 //! [`episode_seed`]`(seed, j)` and runs alone in its task, so results do not depend on the
 //! number of tasks or threads.
 
-use physics::{SimError, Task};
+use physics::SimError;
 use rayon::prelude::*;
+use tasks::Task;
 
 use crate::error::{Result, RlError};
 use crate::policy::{Inference, Policy};
@@ -176,7 +177,7 @@ pub fn evaluate_with(
                 it.next();
             }
         }
-        let stepped: Vec<(usize, std::result::Result<physics::Transition, SimError>)> = work
+        let stepped: Vec<(usize, std::result::Result<tasks::Transition, SimError>)> = work
             .into_par_iter()
             .map(|(i, task, a)| (i, task.step(a)))
             .collect();

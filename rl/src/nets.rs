@@ -9,8 +9,8 @@
 
 use burn::module::{Module, Param};
 use burn::tensor::{Device, Int, Tensor, TensorData, activation};
-use physics::{GraphSpec, MAX_ACTUATORS_PER_NODE};
 use rand_chacha::ChaCha8Rng;
+use tasks::{GraphSpec, MAX_ACTUATORS_PER_NODE};
 
 use crate::config::{Activation, PpoConfig};
 use crate::init::orthogonal;

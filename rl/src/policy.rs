@@ -6,9 +6,9 @@
 
 use burn::module::Module;
 use burn::tensor::{Device, Tensor, TensorData};
-use physics::{EnvSpec, MAX_ACTUATORS_PER_NODE, Observation};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
+use tasks::{EnvSpec, MAX_ACTUATORS_PER_NODE, Observation};
 
 use crate::config::{PolicyKind, PpoConfig};
 use crate::error::{Result, RlError};

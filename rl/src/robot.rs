@@ -9,8 +9,8 @@
 use std::sync::Arc;
 
 use mjcf::Model;
-use physics::tasks::{TaskOptions, VecEnv, VecEnvOptions};
-use physics::{Backend, Task, TaskKind};
+use physics::Backend;
+use tasks::{Task, TaskKind, TaskOptions, VecEnv, VecEnvOptions};
 
 use crate::config::{PolicyKind, PpoConfig};
 use crate::error::{Result, RlError};
@@ -58,7 +58,7 @@ impl RobotSetup {
     pub fn tasks(&self, n: usize) -> Result<Vec<Box<dyn Task>>> {
         (0..n.max(1))
             .map(|_| {
-                physics::tasks::make(
+                tasks::make(
                     self.task,
                     Arc::clone(&self.model),
                     self.backend,

@@ -134,7 +134,7 @@ pub fn train_run(
     // Evaluates `policy` after `steps` steps, saves it as `latest/` and, when it beats the
     // best so far, as `best/`.
     let evaluate_and_save = |policy: &Policy,
-                             tasks: &mut [Box<dyn physics::Task>],
+                             tasks: &mut [Box<dyn tasks::Task>],
                              best: &mut Option<(EvalStats, u64)>,
                              steps: u64|
      -> Result<EvalStats> {

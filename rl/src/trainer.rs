@@ -8,9 +8,9 @@
 use std::collections::VecDeque;
 use std::time::Instant;
 
-use physics::tasks::{EpisodeStats, VecEnv};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
+use tasks::{EpisodeStats, VecEnv};
 
 use crate::buffer::RolloutBuffer;
 use crate::config::{PolicyKind, PpoConfig};

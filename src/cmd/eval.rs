@@ -7,9 +7,10 @@ use std::process::ExitCode;
 use std::sync::Arc;
 
 use anyhow::Context;
-use physics::{Backend, TaskKind};
+use physics::Backend;
 use rl::evaluate::{EpisodeResult, EvalStats};
 use rl::{Checkpoint, RobotSetup};
+use tasks::TaskKind;
 
 /// Arguments of `morphogen eval`.
 #[derive(clap::Args)]

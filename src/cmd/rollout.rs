@@ -7,8 +7,8 @@ use std::process::ExitCode;
 use std::sync::Arc;
 
 use anyhow::Context;
-use physics::tasks::{self, Controller, TaskOptions};
-use physics::{Backend, Observation, TaskKind};
+use physics::Backend;
+use tasks::{Controller, Observation, TaskKind, TaskOptions};
 
 /// Arguments of `morphogen rollout`.
 #[derive(clap::Args)]

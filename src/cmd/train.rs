@@ -9,8 +9,9 @@ use std::sync::Arc;
 
 use anyhow::Context;
 use indicatif::{ProgressBar, ProgressStyle};
-use physics::{Backend, TaskKind};
+use physics::Backend;
 use rl::{Checkpoint, IterationStats, PolicyKind, PpoConfig, RobotSetup, RunOptions, Start};
+use tasks::TaskKind;
 
 /// Arguments of `morphogen train`.
 #[derive(clap::Args)]
@@ -108,7 +109,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         Some(path) => {
             mjcf::parse_file(path).with_context(|| format!("loading {}", path.display()))?
         }
-        None => physics::tasks::starting::starting_robot(args.task)
+        None => tasks::starting::starting_robot(args.task)
             .with_context(|| format!("loading the {} starting robot", args.task))?,
     };
     let hash = mjcf::canonical_hash(&model);

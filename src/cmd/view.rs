@@ -17,7 +17,7 @@ pub struct Args {
     pub out: Option<PathBuf>,
     /// For an MJCF file: roll it out on this task with --policy.
     #[arg(long, requires = "policy")]
-    pub task: Option<physics::TaskKind>,
+    pub task: Option<tasks::TaskKind>,
     /// For an MJCF file: the checkpoint directory to roll it out with (needs --task).
     #[arg(long, requires = "task")]
     pub policy: Option<PathBuf>,

@@ -11,9 +11,9 @@ use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
-use physics::tasks::Trajectory;
-use physics::{Backend, TaskKind};
+use physics::Backend;
 use serde_json::{Value, json};
+use tasks::{TaskKind, Trajectory};
 
 use crate::error::{ReportError, Result, read_to_string, write_file};
 use crate::final_eval::Origin;
@@ -247,13 +247,13 @@ pub fn read_trajectory(path: &Path) -> Result<Trajectory> {
     let v: Value =
         serde_json::from_str(&text).map_err(|e| ReportError::format(path, e.to_string()))?;
     let tag = v.get("format").and_then(Value::as_str);
-    if tag != Some(physics::tasks::trajectory::FORMAT) {
+    if tag != Some(tasks::trajectory::FORMAT) {
         return Err(ReportError::format(
             path,
             format!(
                 "not a trajectory (format tag {:?}, expected \"{}\"; make one with `morphogen rollout`)",
                 tag.unwrap_or("missing"),
-                physics::tasks::trajectory::FORMAT
+                tasks::trajectory::FORMAT
             ),
         ));
     }

@@ -6,8 +6,9 @@
 use std::path::PathBuf;
 use std::sync::Arc;
 
-use physics::{Backend, TaskKind};
+use physics::Backend;
 use rl::{PpoConfig, RobotSetup};
+use tasks::TaskKind;
 
 /// The simulator backend the tests run on.
 pub const BACKEND: Backend = Backend::Rapier;

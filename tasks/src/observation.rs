@@ -20,10 +20,10 @@
 //! Flat vector: root block, then `q − q0` of every non-root joint (joint order), then their
 //! clipped `q̇`, then (gap) the phase.
 
-use crate::sim::Simulator;
-use crate::task::{MAX_ACTUATORS_PER_NODE, Observation};
+use crate::spec::{MAX_ACTUATORS_PER_NODE, Observation};
+use physics::Simulator;
 
-use super::robot::{RobotLayout, RootDofs, SlotJoint};
+use crate::robot::{RobotLayout, RootDofs, SlotJoint};
 
 /// Depth one-hot width (depths 0..=3, and one slot for 4 and deeper).
 pub const DEPTH_SLOTS: usize = 5;

@@ -6,10 +6,10 @@
 use std::path::PathBuf;
 use std::sync::Arc;
 
-use physics::tasks::{self, Setup, TaskOptions};
-use physics::{Backend, Task, TaskKind};
+use physics::Backend;
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
+use tasks::{Setup, Task, TaskKind, TaskOptions};
 
 fn load(rel: &str) -> Arc<mjcf::Model> {
     let path = PathBuf::from(env!("CARGO_MANIFEST_DIR"))

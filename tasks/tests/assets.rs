@@ -5,8 +5,8 @@
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
-use physics::tasks::{self, TaskOptions};
-use physics::{Backend, TaskKind};
+use physics::Backend;
+use tasks::{TaskKind, TaskOptions};
 
 fn assets() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../assets")

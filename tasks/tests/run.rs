@@ -5,10 +5,10 @@
 use std::path::PathBuf;
 use std::sync::Arc;
 
-use physics::tasks::{self, TaskOptions};
-use physics::{Backend, TaskKind};
+use physics::Backend;
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
+use tasks::{TaskKind, TaskOptions};
 
 fn asset(rel: &str) -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
@@ -93,6 +93,7 @@ fn every_task_runs_its_robots_on_the_articulated_backend() {
     run_all(Backend::Articulated);
 }
 
+#[cfg(feature = "rapier")]
 #[test]
 fn every_task_runs_its_robots_on_the_rapier_backend() {
     run_all(Backend::Rapier);

@@ -1,31 +1,37 @@
-//! The four locomotion benchmarks (hopper, ant, swimmer, gap crosser) for any robot, and the
-//! vectorized pool PPO samples from.
+//! The four locomotion benchmarks (hopper, ant, swimmer, gap crosser) for any robot, the
+//! observation and action layout policies are built on, and the vectorized pool PPO samples
+//! from. Tasks wrap a [`physics::Simulator`]; nothing here reads XML text.
 //!
 //! Entry points: [`make`] builds one [`Task`] for a robot; [`VecEnv`] steps N of them in
-//! parallel. Each task is a small definition module ([`hopper`], [`ant`], [`swimmer`], [`gap`]:
-//! the task's own numbers, from Transform2Act); the shared machinery is split by concern:
-//! [`robot`] (which robots a task accepts and their graph layout), [`terrain`] (the world and
-//! the gap terrain), [`observation`], [`reward`], [`termination`], [`reset`], [`env`](mod@env) (the one
-//! `Task` implementation), [`starting`] (the starting robots) and [`trajectory`] (recorded
-//! rollouts). `docs/tasks.md` describes every rule and feature.
+//! parallel. The interface is in [`spec`] ([`Task`], [`EnvSpec`], [`GraphSpec`],
+//! [`Observation`]) and [`id`] ([`TaskKind`]). Each benchmark is a small definition module
+//! ([`hopper`], [`ant`], [`swimmer`], [`gap`]: the task's own numbers, from Transform2Act); the
+//! shared machinery is split by concern: [`robot`] (which robots a task accepts and their graph
+//! layout), [`terrain`] (the world and the gap terrain), [`observation`], [`reward`],
+//! [`termination`], [`reset`], [`env`](mod@env) (the one `Task` implementation), [`starting`]
+//! (the starting robots) and [`trajectory`] (recorded rollouts). `docs/tasks.md` describes
+//! every rule and feature.
+
+#![warn(missing_docs)]
 
 use std::sync::Arc;
 
 use mjcf::Model;
 
-use crate::sim::{Backend, SimError};
-use crate::task::{Task, TaskKind};
+use physics::{Backend, SimError};
 
 pub mod ant;
 pub mod env;
 pub mod gap;
 pub mod geometry;
 pub mod hopper;
+pub mod id;
 pub mod observation;
 pub mod options;
 pub mod reset;
 pub mod reward;
 pub mod robot;
+pub mod spec;
 pub mod starting;
 pub mod swimmer;
 pub mod termination;
@@ -34,8 +40,12 @@ pub mod trajectory;
 pub mod vec_env;
 
 pub use env::{LocomotionTask, Setup};
+pub use id::TaskKind;
 pub use options::{HeightBounds, TaskOptions, TaskParams, WorldPhysics};
 pub use robot::RootKind;
+pub use spec::{
+    EnvSpec, GraphSpec, MAX_ACTUATORS_PER_NODE, Observation, StepInfo, Task, Transition,
+};
 pub use starting::{starting_robot, starting_robot_path, starting_robot_xml};
 pub use terrain::{GapTerrain, WorldKind};
 pub use trajectory::{Controller, Trajectory};

@@ -2,9 +2,9 @@
 //! fluid (density 4000, viscosity 0.1). Reward = x velocity of the root − 1e-4 · mean(u²); no
 //! termination, episodes end by the horizon only.
 
-use super::options::WorldPhysics;
-use super::robot::RootKind;
-use super::{TaskDef, WorldKind};
+use crate::options::WorldPhysics;
+use crate::robot::RootKind;
+use crate::{TaskDef, WorldKind};
 
 /// The swimmer task's own values (T2A `design_opt/envs/swimmer.py`, `assets/mujoco_envs/swimmer.xml`).
 pub(crate) const DEF: TaskDef = TaskDef {

@@ -4,7 +4,7 @@
 
 use mjcf::{Geom, GeomKind, Model, Vec3};
 
-use super::geometry::{geom_aabb, rotate};
+use crate::geometry::{geom_aabb, rotate};
 
 /// T2A's platforms, derived from `gap_terrain.png` as MuJoCo compiles it in `gap.xml`: the
 /// piecewise-linear height-field surface (two copies, at x = 17 and x = 49, the higher one wins
@@ -265,7 +265,7 @@ pub fn prepare_world(
     model: &Model,
     world: WorldKind,
     gap: &GapTerrain,
-    physics: Option<super::options::WorldPhysics>,
+    physics: Option<crate::options::WorldPhysics>,
 ) -> Model {
     let mut m = model.clone();
     if let Some(p) = physics {

@@ -112,12 +112,7 @@ mod tests {
         let geom = Geom {
             body: 1,
             mass: 1.0,
-            ..crate::tasks::terrain::default_ground(
-                GeomKind::Capsule,
-                "",
-                [0.0; 3],
-                [0.1, 0.5, 0.0],
-            )
+            ..crate::terrain::default_ground(GeomKind::Capsule, "", [0.0; 3], [0.1, 0.5, 0.0])
         };
         // z axis turned onto x.
         let geom = Geom {

@@ -6,8 +6,9 @@ use mjcf::Model;
 use rand::{Rng, RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
-use crate::sim::{Backend, SimError, Simulator};
-use crate::task::{Observation, StepInfo, Task, TaskKind};
+use crate::id::TaskKind;
+use crate::spec::{Observation, StepInfo, Task};
+use physics::{Backend, SimError, Simulator};
 
 /// Format tag of a trajectory file.
 pub const FORMAT: &str = "morphogen-trajectory";

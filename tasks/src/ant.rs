@@ -3,9 +3,9 @@
 //! floor level and below its height bound and tilted less than 60° from its reference
 //! orientation. At reset the root is placed 0.15 m above touching the ground (T2A: z := 0.4).
 
-use super::options::{HeightBounds, WorldPhysics};
-use super::robot::RootKind;
-use super::{TaskDef, WorldKind};
+use crate::options::{HeightBounds, WorldPhysics};
+use crate::robot::RootKind;
+use crate::{TaskDef, WorldKind};
 
 /// The ant task's own values (T2A `design_opt/envs/ant.py`, `cfg_ant.yml`).
 pub(crate) const DEF: TaskDef = TaskDef {

@@ -6,10 +6,10 @@
 //! (`shared/research/t2a.md` §1 and §8); where T2A's rule only makes sense for its own robot the
 //! height bounds are relative to the robot (see [`HeightBounds`] and `docs/tasks.md`).
 
-use crate::sim::SimOptions;
-use crate::task::TaskKind;
+use crate::id::TaskKind;
+use physics::SimOptions;
 
-use super::terrain::GapTerrain;
+use crate::terrain::GapTerrain;
 
 /// Healthy range of the root height above the ground reference (the terrain surface under the
 /// root at the start of the episode).
@@ -163,7 +163,7 @@ pub struct TaskParams {
 impl TaskParams {
     /// Resolves `options` for `kind`. Errors on a value no task can run with.
     pub fn resolve(kind: TaskKind, options: &TaskOptions) -> Result<TaskParams, String> {
-        let def = super::definition(kind);
+        let def = crate::definition(kind);
         let p = TaskParams {
             kind,
             frame_skip: options.frame_skip,

@@ -1,12 +1,12 @@
 //! The gap-crosser task: the hopper's planar robot on T2A's platform terrain (platforms with
 //! ~1 m gaps every ~3.2 m, platform top at z = 0.5, gap floor at −1.5; see
-//! [`super::terrain::GapTerrain`]). Reward = forward velocity + 0.1 alive bonus; healthy while the
+//! [`crate::terrain::GapTerrain`]). Reward = forward velocity + 0.1 alive bonus; healthy while the
 //! root stays high enough above the platform level (falling into a gap ends the episode) and
 //! the pitch within 20°. Every node also observes the phase `x / 3.2 − floor(x / 3.2)`.
 
-use super::options::{HeightBounds, WorldPhysics};
-use super::robot::RootKind;
-use super::{TaskDef, WorldKind};
+use crate::options::{HeightBounds, WorldPhysics};
+use crate::robot::RootKind;
+use crate::{TaskDef, WorldKind};
 
 /// The gap task's own values (T2A `design_opt/envs/gap.py`, `cfg_gap.yml`).
 pub(crate) const DEF: TaskDef = TaskDef {

@@ -15,11 +15,12 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 
-use crate::sim::{Backend, SimError};
-use crate::task::{EnvSpec, Observation, StepInfo, Task, TaskKind};
+use crate::id::TaskKind;
+use crate::spec::{EnvSpec, Observation, StepInfo, Task};
+use physics::{Backend, SimError};
 
-use super::env::{LocomotionTask, Setup};
-use super::{TaskError, TaskOptions};
+use crate::env::{LocomotionTask, Setup};
+use crate::{TaskError, TaskOptions};
 
 /// Options of a pool.
 #[derive(Debug, Clone, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
@@ -155,7 +156,7 @@ impl VecEnv {
         let mut tasks: Vec<Box<dyn Task>> = Vec::with_capacity(options.n_envs);
         tasks.push(Box::new(LocomotionTask::new(Arc::clone(&setup), first)));
         for _ in 1..options.n_envs {
-            let sim = crate::sim::build(backend, Arc::clone(&setup.model), &setup.params.sim)?;
+            let sim = physics::build(backend, Arc::clone(&setup.model), &setup.params.sim)?;
             tasks.push(Box::new(LocomotionTask::new(Arc::clone(&setup), sim)));
         }
         VecEnv::from_tasks(tasks, options.seed)

@@ -17,7 +17,7 @@ pub fn add_noise(rng: &mut ChaCha8Rng, scale: f64, qpos: &mut [f64], qvel: &mut 
 /// Renormalises the quaternion at `qpos[adr..adr + 4]`.
 pub fn normalize_quat(qpos: &mut [f64], adr: usize) {
     let q =
-        super::geometry::quat_normalize([qpos[adr], qpos[adr + 1], qpos[adr + 2], qpos[adr + 3]]);
+        crate::geometry::quat_normalize([qpos[adr], qpos[adr + 1], qpos[adr + 2], qpos[adr + 3]]);
     qpos[adr..adr + 4].copy_from_slice(&q);
 }
 

@@ -1,17 +1,17 @@
-//! Env steps per second of the vectorized task pool ([`physics::tasks::VecEnv`]) on 1 and on 2
+//! Env steps per second of the vectorized task pool ([`tasks::VecEnv`]) on 1 and on 2
 //! threads, measured in the same run, and their ratio (the number in BENCHMARKS.md).
 //!
-//! `cargo run --release -p morphogen-physics --example tasks_pool_scaling -- [TASK] [XML] [N_ENVS] [STEPS] [BACKEND]`
+//! `cargo run --release -p morphogen-tasks --example pool_scaling -- [TASK] [XML] [N_ENVS] [STEPS] [BACKEND]`
 //! (defaults: hopper, assets/seeds/hopper/gym_hopper.xml, 8 environments, 2000 steps,
 //! articulated). Actions are seeded uniform noise in [−1, 1]; episodes auto-reset.
 
 use std::sync::Arc;
 use std::time::Instant;
 
-use physics::tasks::{TaskOptions, VecEnv, VecEnvOptions};
-use physics::{Backend, TaskKind};
+use physics::Backend;
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
+use tasks::{TaskKind, TaskOptions, VecEnv, VecEnvOptions};
 
 fn steps_per_second(
     kind: TaskKind,

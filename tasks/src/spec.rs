@@ -1,4 +1,4 @@
-//! The task interface: a locomotion benchmark wrapped around a [`crate::Simulator`].
+//! The task interface: a locomotion benchmark wrapped around a [`physics::Simulator`].
 //!
 //! A task owns frame skip, reward, termination, reset noise and observations. It must work for
 //! any valid robot, not only its starting robot: evolution hands it designs with other body
@@ -12,57 +12,9 @@
 //! Actions are one `f32` per actuator, in actuator order (the policy's Gaussian mean lives in
 //! ctrl units; the simulator clamps to ctrlrange).
 
-use crate::sim::{SimError, Simulator};
+use physics::{SimError, Simulator};
 
-/// The four paper benchmarks.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum TaskKind {
-    /// 2-D locomotion (planar root): forward velocity + 1.0 alive bonus.
-    Hopper,
-    /// 3-D locomotion (free root): torso forward velocity − 1e-4 · mean(u²).
-    Ant,
-    /// Swimming in a viscous fluid: x velocity − 1e-4 · mean(u²).
-    Swimmer,
-    /// Crossing gaps on platform terrain: forward velocity + 0.1 alive bonus.
-    Gap,
-}
-
-impl TaskKind {
-    /// All four, in the paper's order.
-    pub const ALL: [TaskKind; 4] = [
-        TaskKind::Hopper,
-        TaskKind::Ant,
-        TaskKind::Swimmer,
-        TaskKind::Gap,
-    ];
-
-    /// The lowercase name used on the command line and in files.
-    pub fn name(self) -> &'static str {
-        match self {
-            TaskKind::Hopper => "hopper",
-            TaskKind::Ant => "ant",
-            TaskKind::Swimmer => "swimmer",
-            TaskKind::Gap => "gap",
-        }
-    }
-}
-
-impl std::fmt::Display for TaskKind {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(self.name())
-    }
-}
-
-impl std::str::FromStr for TaskKind {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, Self::Err> {
-        TaskKind::ALL
-            .into_iter()
-            .find(|k| k.name() == s)
-            .ok_or_else(|| format!("unknown task `{s}` (expected hopper, ant, swimmer or gap)"))
-    }
-}
+use crate::id::TaskKind;
 
 /// The kinematic graph the graph observation is laid out on.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]

@@ -13,9 +13,9 @@
 
 use mjcf::{GeomKind, JointKind, Model};
 
-use crate::task::{GraphSpec, MAX_ACTUATORS_PER_NODE};
+use crate::spec::{GraphSpec, MAX_ACTUATORS_PER_NODE};
 
-use super::geometry::{norm, rotate};
+use crate::geometry::{norm, rotate};
 
 /// The root a task requires.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]

@@ -4,10 +4,10 @@
 use std::path::PathBuf;
 use std::sync::Arc;
 
-use physics::tasks::{self, EpisodeStats, TaskOptions, VecEnv, VecEnvOptions};
-use physics::{Backend, TaskKind};
+use physics::Backend;
 use rand::{Rng, RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
+use tasks::{EpisodeStats, TaskKind, TaskOptions, VecEnv, VecEnvOptions};
 
 fn load(rel: &str) -> Arc<mjcf::Model> {
     let path = PathBuf::from(env!("CARGO_MANIFEST_DIR"))

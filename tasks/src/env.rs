@@ -1,6 +1,6 @@
 //! The one [`Task`] implementation all four benchmarks share: a simulator plus the task's
 //! world, placement, reset noise, reward, termination and observations. What differs per task is
-//! data ([`super::TaskDef`] and the resolved [`TaskParams`]).
+//! data ([`crate::TaskDef`] and the resolved [`TaskParams`]).
 //!
 //! Construction happens in two parts so a vectorized pool can share the expensive, immutable
 //! part: [`Setup`] (prepared model, robot layout, placement, bounds) once, then one
@@ -12,18 +12,19 @@ use mjcf::Model;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
-use crate::sim::{Backend, SimError, Simulator};
-use crate::task::{EnvSpec, Observation, StepInfo, Task, TaskKind, Transition};
+use crate::id::TaskKind;
+use crate::spec::{EnvSpec, Observation, StepInfo, Task, Transition};
+use physics::{Backend, SimError, Simulator};
 
-use super::TaskError;
-use super::geometry::{geom_aabb, tilt};
-use super::observation::{self, ObsContext, ObsLayout, RootBlock, RootState};
-use super::options::{TaskOptions, TaskParams};
-use super::reset;
-use super::reward;
-use super::robot::{self, RobotLayout, RootDofs, RootKind};
-use super::termination::Health;
-use super::terrain::{Terrain, WorldKind, prepare_world};
+use crate::TaskError;
+use crate::geometry::{geom_aabb, tilt};
+use crate::observation::{self, ObsContext, ObsLayout, RootBlock, RootState};
+use crate::options::{TaskOptions, TaskParams};
+use crate::reset;
+use crate::reward;
+use crate::robot::{self, RobotLayout, RootDofs, RootKind};
+use crate::termination::Health;
+use crate::terrain::{Terrain, WorldKind, prepare_world};
 
 /// Most lift steps tried before a robot is declared impossible to place (20 m at 0.05 m).
 const MAX_LIFTS: usize = 400;
@@ -71,7 +72,7 @@ impl Setup {
         options: &TaskOptions,
     ) -> Result<(Arc<Setup>, Box<dyn Simulator>), TaskError> {
         let params = TaskParams::resolve(kind, options).map_err(TaskError::BadOptions)?;
-        let def = super::definition(kind);
+        let def = crate::definition(kind);
         let unsupported = |reason: String| TaskError::UnsupportedRobot { task: kind, reason };
         let prepared = Arc::new(prepare_world(
             &model,
@@ -88,7 +89,7 @@ impl Setup {
             },
             phase: params.phase_period.is_some(),
         };
-        let mut sim = crate::sim::build(backend, prepared.clone(), &params.sim)?;
+        let mut sim = physics::build(backend, prepared.clone(), &params.sim)?;
         let terrain = Terrain::from_world(&prepared);
         let control_dt = prepared.option.timestep * params.frame_skip as f64;
         let mut ref_qpos = prepared.qpos0.clone();

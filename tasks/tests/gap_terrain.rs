@@ -5,8 +5,10 @@
 use std::path::PathBuf;
 
 use mjcf::GeomKind;
-use physics::tasks::GapTerrain;
-use physics::tasks::terrain::{HFieldSurface, Terrain};
+use tasks::{
+    GapTerrain,
+    terrain::{HFieldSurface, Terrain},
+};
 
 fn repo(rel: &str) -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))

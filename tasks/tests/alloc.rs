@@ -2,6 +2,7 @@
 //! allocations of its `frame_skip` simulator steps (zero on the articulated backend, which
 //! allocates nothing per step itself), and a pool step (on 1 or 2 threads) adds none.
 
+#[path = "../../physics/tests/alloc_support/mod.rs"]
 mod alloc_support;
 
 use std::path::PathBuf;
@@ -9,8 +10,8 @@ use std::sync::Arc;
 
 use alloc_support::{assert_counter_works, count, set_counted};
 
-use physics::tasks::{self, TaskOptions, VecEnv, VecEnvOptions};
-use physics::{Backend, TaskKind};
+use physics::Backend;
+use tasks::{TaskKind, TaskOptions, VecEnv, VecEnvOptions};
 
 fn load(rel: &str) -> Arc<mjcf::Model> {
     let path = PathBuf::from(env!("CARGO_MANIFEST_DIR"))

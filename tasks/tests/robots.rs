@@ -4,8 +4,8 @@
 use std::path::PathBuf;
 use std::sync::Arc;
 
-use physics::tasks::{self, Setup, TaskError, TaskOptions};
-use physics::{Backend, TaskKind};
+use physics::Backend;
+use tasks::{Setup, TaskError, TaskKind, TaskOptions};
 
 fn load(rel: &str) -> Arc<mjcf::Model> {
     let path = PathBuf::from(env!("CARGO_MANIFEST_DIR"))

@@ -3,7 +3,7 @@
 
 use mjcf::{MjcfError, Model};
 
-use crate::task::TaskKind;
+use crate::id::TaskKind;
 
 /// Where the starting robot of `kind` lives in the repository.
 pub fn starting_robot_path(kind: TaskKind) -> &'static str {
@@ -18,10 +18,10 @@ pub fn starting_robot_path(kind: TaskKind) -> &'static str {
 /// The MJCF text of the starting robot of `kind` (self-contained: no includes, no files).
 pub fn starting_robot_xml(kind: TaskKind) -> &'static str {
     match kind {
-        TaskKind::Hopper => include_str!("../../../assets/robots/hopper.xml"),
-        TaskKind::Ant => include_str!("../../../assets/robots/ant.xml"),
-        TaskKind::Swimmer => include_str!("../../../assets/robots/swimmer.xml"),
-        TaskKind::Gap => include_str!("../../../assets/robots/gap.xml"),
+        TaskKind::Hopper => include_str!("../../assets/robots/hopper.xml"),
+        TaskKind::Ant => include_str!("../../assets/robots/ant.xml"),
+        TaskKind::Swimmer => include_str!("../../assets/robots/swimmer.xml"),
+        TaskKind::Gap => include_str!("../../assets/robots/gap.xml"),
     }
 }
 

@@ -2,9 +2,9 @@
 //! on a flat floor. Reward = forward velocity of the root + 1.0 alive bonus; healthy while the
 //! root height stays within bounds and the root pitch within 20° of its reference orientation.
 
-use super::options::{HeightBounds, WorldPhysics};
-use super::robot::RootKind;
-use super::{TaskDef, WorldKind};
+use crate::options::{HeightBounds, WorldPhysics};
+use crate::robot::RootKind;
+use crate::{TaskDef, WorldKind};
 
 /// The hopper task's own values (T2A `design_opt/envs/hopper.py`, `cfg_hopper.yml`).
 pub(crate) const DEF: TaskDef = TaskDef {
