@@ -59,7 +59,7 @@ impl Mutate for LongLegs {
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut config = EvolutionConfig {
-        task: "hopper".into(),
+        task: tasks::TaskKind::Hopper.into(),
         islands: 1,
         island_size: 3,
         generations: 2,
@@ -76,7 +76,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     config.evaluation.subprocess = false; // no worker binary in an example: evaluate in-process
 
     // the standard components, with our mutation and no crossover
-    let evaluator = setup::evaluator(&config, None);
+    let evaluator = setup::evaluator(&config, None)?;
     let mut parts = setup::components(&config, evaluator)?;
     parts.mutate = Arc::new(LongLegs);
     parts.crossover = None;

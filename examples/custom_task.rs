@@ -17,19 +17,22 @@ use evolution::evaluate::{EvalRequest, EvalResult, Evaluator, PretrainRequest, p
 use evolution::mjcf_validator::MjcfValidator;
 use evolution::progress::NoProgress;
 use evolution::rng::{ChaCha8Rng, Purpose, normal, stream};
-use evolution::tasks::{BuiltinTask, TaskFactory};
 use evolution::{Engine, EvolutionConfig, codec, setup};
 use physics::{SimError, Simulator};
-use tasks::{EnvSpec, Observation, Task, Transition};
+use tasks::{
+    BuiltinTask, EnvSpec, Observation, Task, TaskError, TaskFactory, TaskId, TaskKind, Transition,
+};
 
 /// The hopper world, rewarded for height.
 struct HighJump {
     inner: Box<dyn Task>,
+    /// The hopper's layout under this task's id.
+    spec: EnvSpec,
 }
 
 impl Task for HighJump {
     fn spec(&self) -> &EnvSpec {
-        self.inner.spec()
+        &self.spec
     }
     fn reset(&mut self, seed: u64) -> Result<(), SimError> {
         self.inner.reset(seed)
@@ -59,13 +62,16 @@ struct HighJumpTasks {
 }
 
 impl TaskFactory for HighJumpTasks {
-    fn name(&self) -> &str {
-        "high_jump"
+    fn id(&self) -> TaskId {
+        TaskId::Custom("high_jump".into())
     }
-    fn make(&self, model: Arc<mjcf::Model>) -> Result<Box<dyn Task>, String> {
-        Ok(Box::new(HighJump {
-            inner: self.hopper.make(model)?,
-        }))
+    fn make(&self, model: Arc<mjcf::Model>) -> Result<Box<dyn Task>, TaskError> {
+        let inner = self.hopper.make(model)?;
+        let spec = EnvSpec {
+            task: self.id(),
+            ..inner.spec().clone()
+        };
+        Ok(Box::new(HighJump { inner, spec }))
     }
 }
 
@@ -107,16 +113,13 @@ struct GaitEvaluator {
 
 impl GaitEvaluator {
     /// Highest torso height over one episode of `gait`.
-    fn score(
-        &self,
-        model: &Arc<mjcf::Model>,
-        gait: &Gait,
-        horizon: usize,
-        seed: u64,
-    ) -> Result<f64, String> {
-        let mut task = self.tasks.make(Arc::clone(model))?;
+    fn score(&self, model: &Arc<mjcf::Model>, gait: &Gait, seed: u64) -> Result<f64, String> {
+        let mut task = self
+            .tasks
+            .make(Arc::clone(model))
+            .map_err(|e| e.to_string())?;
         task.reset(seed).map_err(|e| e.to_string())?;
-        let dt = task.spec().control_dt;
+        let (dt, horizon) = (task.spec().control_dt, task.spec().horizon);
         let mut best = f64::NEG_INFINITY;
         for k in 0..horizon {
             let t = k as f64 * dt;
@@ -162,7 +165,7 @@ impl Evaluator for GaitEvaluator {
             let model = Arc::new(codec::parse(&req.xml)?);
             let parent =
                 Self::read(req.parent_policy.as_deref().ok_or("no parent gait")?)?.fit(model.nu);
-            let f1 = self.score(&model, &parent, req.horizon, req.seed)?;
+            let f1 = self.score(&model, &parent, req.seed)?;
             if !passes_stage1(f1, req.parent_fitness, req.stage1_threshold) {
                 return Ok(EvalResult {
                     stage1: Some(f1),
@@ -175,7 +178,7 @@ impl Evaluator for GaitEvaluator {
             let (mut gait, mut f2) = (parent, f1);
             for _ in 0..(req.finetune_steps as usize).max(1) {
                 let g = gait.perturbed(&mut rng);
-                let f = self.score(&model, &g, req.horizon, req.seed)?;
+                let f = self.score(&model, &g, req.seed)?;
                 if f > f2 {
                     (gait, f2) = (g, f);
                 }
@@ -199,7 +202,7 @@ impl Evaluator for GaitEvaluator {
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut config = EvolutionConfig {
-        task: "hopper".into(),
+        task: TaskId::Custom("high_jump".into()),
         islands: 2,
         island_size: 3,
         generations: 2,
@@ -210,10 +213,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     config.fitness.horizon = 100;
     config.evaluation.subprocess = false;
     let tasks = Arc::new(HighJumpTasks {
-        hopper: BuiltinTask::new("hopper", config.backend)?,
+        hopper: BuiltinTask::new(TaskKind::Hopper, config.backend)
+            .with_horizon(config.fitness.horizon),
     });
-    let mut parts = setup::components(
+    let mut parts = setup::components_with(
         &config,
+        tasks.clone(),
         Arc::new(GaitEvaluator {
             tasks: Arc::clone(&tasks),
         }),

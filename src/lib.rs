@@ -3,6 +3,7 @@
 //! XML → [`mjcf`] model → [`physics`] simulator → [`tasks`] task → [`rl`] trainer → [`evolution`].
 
 pub use evolution;
+pub use lab;
 pub use llm;
 pub use mjcf;
 pub use physics;

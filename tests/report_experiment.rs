@@ -2,11 +2,13 @@
 //! built-in, blind and RGS operators (evolution, final evaluation, results.md); then, on one
 //! of its run directories, `morphogen final` again (every job reused, same numbers),
 //! `morphogen report` (plots, pictures, report.md) and `morphogen view` in headless Chromium
-//! (lineage, designs, a rollout of the best design with its trained policy). Bad inputs give
-//! clear errors before any work starts.
+//! (lineage, designs, a rollout of the best design with its trained policy). None of them
+//! changes a byte of the run directory, and none may be told to write into it. Bad inputs
+//! give clear errors before any work starts.
 
 mod browser;
 
+use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use browser::cli::{self, fails, morphogen, ok, repo, s};
@@ -42,6 +44,23 @@ fn assert_picture(p: &Path) {
 }
 
 const OPERATORS: [&str; 3] = ["builtin", "blind", "rgs"];
+
+/// Every file under `dir` with its length and modification time.
+fn snapshot(dir: &Path) -> BTreeMap<PathBuf, (u64, std::time::SystemTime)> {
+    let mut out = BTreeMap::new();
+    let mut todo = vec![dir.to_path_buf()];
+    while let Some(d) = todo.pop() {
+        for e in std::fs::read_dir(&d).unwrap() {
+            let p = e.unwrap().path();
+            let m = std::fs::metadata(&p).unwrap();
+            if m.is_dir() {
+                todo.push(p.clone());
+            }
+            out.insert(p, (m.len(), m.modified().unwrap()));
+        }
+    }
+    out
+}
 
 #[test]
 fn experiment_final_report_and_view_on_a_real_run() {
@@ -131,7 +150,9 @@ fn experiment_final_report_and_view_on_a_real_run() {
                     .ends_with("builtin/policies/pi0.ckpt")
             );
         }
-        assert!(run.join("report/report.md").is_file());
+        assert!(out.join(format!("{name}-report/report.md")).is_file());
+        assert!(out.join(format!("{name}-final/final.json")).is_file());
+        assert!(!run.join("final.json").exists() && !run.join("report").exists());
     }
     // the seed generation is identical across operators (same seeds, seed and π0)
     let seed_fitness = |name: &str| -> Vec<f64> {
@@ -163,10 +184,14 @@ fn experiment_final_report_and_view_on_a_real_run() {
 
     // `final` again with the same settings: every job is reused and the numbers agree
     let run = out.join("blind");
-    let before = json(&run.join("final.json"));
+    let untouched = snapshot(&run);
+    let finals = out.join("blind-final");
+    let before = json(&finals.join("final.json"));
     let stdout = ok(&morphogen(&[
         "final",
         s(&run),
+        "--out",
+        s(&finals),
         "--top",
         "1",
         "--seeds",
@@ -179,7 +204,7 @@ fn experiment_final_report_and_view_on_a_real_run() {
         "-q",
     ]));
     assert!(stdout.contains("final.json"), "{stdout}");
-    let after = json(&run.join("final.json"));
+    let after = json(&finals.join("final.json"));
     let d0 = &before["designs"][0];
     let d1 = &after["designs"][0];
     assert_eq!(d0["distance_mean"], d1["distance_mean"]);
@@ -192,10 +217,11 @@ fn experiment_final_report_and_view_on_a_real_run() {
             .all(|r| r["reused"] == true)
     );
 
-    // report: plots, pictures, report.md with the final table
+    // report (by default beside the run, reading the final evaluation beside it): plots,
+    // pictures, report.md with the final table
     let stdout = ok(&morphogen(&["report", s(&run)]));
     assert!(stdout.contains("report.md"), "{stdout}");
-    let rep = run.join("report");
+    let rep = out.join("blind-report");
     for f in [
         "fitness.png",
         "diversity.png",
@@ -245,6 +271,23 @@ fn experiment_final_report_and_view_on_a_real_run() {
             .unwrap();
         assert!(pose > 0, "the best design's rollout did not play");
     }
+
+    // reading a run never changes it, and no tool may be pointed into it
+    assert_eq!(
+        snapshot(&run),
+        untouched,
+        "final/report/view changed the run directory"
+    );
+    let inside = run.join("report");
+    for cmd in [
+        vec!["report", s(&run), "--out", s(&inside)],
+        vec!["final", s(&run), "--out", s(&inside), "--seeds", "1"],
+        vec!["view", s(&run), "-o", s(&run.join("view.html"))],
+    ] {
+        let err = fails(&morphogen(&cmd));
+        assert!(err.contains("inside the run directory"), "{cmd:?}: {err}");
+    }
+    assert_eq!(snapshot(&run), untouched);
 }
 
 #[test]

@@ -60,7 +60,7 @@ fn random_rollout_follows_the_schema_and_repeats_with_its_seed() {
     assert_eq!((t.format.as_str(), t.version), ("morphogen-trajectory", 1));
     assert_eq!(
         (t.task, t.backend, t.controller.as_str()),
-        (TaskKind::Hopper, Backend::Articulated, "random")
+        (TaskKind::Hopper.into(), Backend::Articulated, "random")
     );
     assert_eq!(t.robot, "assets/robots/hopper.xml");
     assert_eq!(t.bodies.len(), 2);

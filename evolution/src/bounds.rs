@@ -41,17 +41,18 @@ impl Default for DesignBounds {
 }
 
 impl DesignBounds {
-    /// The bounds for a task by name (unknown names get the defaults).
-    pub fn for_task(task: &str) -> Self {
-        match task {
-            "ant" => DesignBounds {
+    /// The bounds for a task (custom tasks get the defaults).
+    pub fn for_task(task: &tasks::TaskId) -> Self {
+        use tasks::TaskKind;
+        match task.kind() {
+            Some(TaskKind::Ant) => DesignBounds {
                 radius: [0.03, 0.10],
                 limb_length: [0.04, 1.0],
                 bodies: [3, 29],
                 max_children: 6,
                 ..DesignBounds::default()
             },
-            "swimmer" => DesignBounds {
+            Some(TaskKind::Swimmer) => DesignBounds {
                 radius: [0.06, 0.20],
                 limb_length: [0.1, 3.0],
                 gear: [10.0, 300.0],

@@ -6,6 +6,7 @@
 use std::path::{Path, PathBuf};
 
 use physics::Backend;
+use tasks::TaskId;
 
 use crate::error::{EvolutionError, Result};
 
@@ -212,8 +213,9 @@ pub struct LlmSettings {
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct EvolutionConfig {
-    /// Task name: hopper, ant, swimmer, gap, or a custom task's name (default: hopper).
-    pub task: String,
+    /// The task: hopper, ant, swimmer, gap, or a custom task's name (its program supplies the
+    /// `tasks::TaskFactory`) (default: hopper).
+    pub task: TaskId,
     /// Physics backend (default: articulated).
     pub backend: Backend,
     /// Run seed; the same seed and config give the same run (default: 1).
@@ -250,7 +252,7 @@ pub struct EvolutionConfig {
 impl Default for EvolutionConfig {
     fn default() -> Self {
         EvolutionConfig {
-            task: "hopper".into(),
+            task: TaskId::default(),
             backend: Backend::Articulated,
             seed: 1,
             islands: 2,
@@ -281,9 +283,6 @@ impl EvolutionConfig {
     /// Checks ranges and consistency; every problem is named.
     pub fn validate(&self) -> Result<()> {
         let mut problems = Vec::new();
-        if self.task.trim().is_empty() {
-            problems.push("task must not be empty".to_string());
-        }
         if self.islands == 0 {
             problems.push("islands must be at least 1".into());
         }

@@ -65,8 +65,8 @@ pub struct CritiqueInput<'a> {
     pub individual: &'a Individual,
     /// Its compiled model, when it parsed.
     pub model: Option<&'a Model>,
-    /// The task's name.
-    pub task: &'a str,
+    /// The task.
+    pub task: &'a tasks::TaskId,
 }
 
 /// Something that critiques evaluated designs.

@@ -28,15 +28,16 @@ pub struct MotionPlane {
 }
 
 impl MotionPlane {
-    /// The plane of a task by name (unknown names: the ant's 3-D layout).
-    pub fn for_task(task: &str) -> MotionPlane {
-        match task {
-            "hopper" | "gap" => MotionPlane {
+    /// The plane of a task (custom tasks: the ant's 3-D layout).
+    pub fn for_task(task: &tasks::TaskId) -> MotionPlane {
+        use tasks::TaskKind;
+        match task.kind() {
+            Some(TaskKind::Hopper | TaskKind::Gap) => MotionPlane {
                 rotation_axis: [0.0, 1.0, 0.0],
                 vertical: true,
                 mirror_axis: 0,
             },
-            "swimmer" => MotionPlane {
+            Some(TaskKind::Swimmer) => MotionPlane {
                 rotation_axis: [0.0, 0.0, 1.0],
                 vertical: false,
                 mirror_axis: 0,

@@ -183,14 +183,12 @@ impl Engine {
         EvalRequest {
             id: ind.id,
             task: self.config.task.clone(),
-            backend: self.config.backend,
             xml: ind.xml.clone(),
             parent_policy: parent_policy.map(|p| self.dir.abs(&p)),
             parent_fitness,
             stage1_threshold: f.stage1_threshold,
             finetune_steps: f.finetune_steps,
             episodes: f.episodes,
-            horizon: f.horizon,
             policy_out: self
                 .dir
                 .abs(&self.dir.policy_rel(&format!("{}.ckpt", ind.id))),
@@ -227,7 +225,6 @@ impl Engine {
             None => {
                 let req = PretrainRequest {
                     task: self.config.task.clone(),
-                    backend: self.config.backend,
                     seeds: valid.iter().map(|(_, v)| v.xml.clone()).collect(),
                     steps: self.config.fitness.pretrain_steps,
                     seed: derive_seed(self.config.seed, Purpose::Pretrain, &[]),
@@ -364,7 +361,7 @@ impl Engine {
         }
         // critique accepted individuals (in parallel: an LLM critic is slow)
         if let Some(critic) = &self.parts.critic {
-            let task = self.config.task.as_str();
+            let task = &self.config.task;
             let models = self.parts.models.clone();
             let critiques: Vec<Option<crate::critic::Critique>> = cands
                 .par_iter()

@@ -26,6 +26,14 @@ pub enum EvolutionError {
         /// What is wrong.
         message: String,
     },
+    /// The directory is not a run directory (or does not exist).
+    #[error("{path} {reason}")]
+    NotARun {
+        /// The directory.
+        path: PathBuf,
+        /// What is missing.
+        reason: String,
+    },
     /// No seed design could be loaded or none survived validation.
     #[error("seed designs: {0}")]
     Seeds(String),

@@ -116,6 +116,16 @@ impl Individual {
         self.fitness.is_some() && self.rejection_reason.is_none()
     }
 
+    /// Whether it is a seed design (generation 0, no parents).
+    pub fn is_seed(&self) -> bool {
+        self.operator == "seed"
+    }
+
+    /// Whether it is a migrant's copy on another island (not a new design).
+    pub fn is_migrant_copy(&self) -> bool {
+        self.operator == "migration"
+    }
+
     /// Its fitness, or −∞ for a rejected individual (for sorting).
     pub fn fitness_or_min(&self) -> f64 {
         self.fitness.unwrap_or(f64::NEG_INFINITY)

@@ -10,6 +10,8 @@
 //! * [`operators`] (traits), [`critic`], [`validate`], [`evaluate`] (requests, pool,
 //!   subprocess workers);
 //! * [`design`] and [`geometry`]: the editable kinematic tree operators work on;
+//! * tasks come from a [`tasks::TaskFactory`] (the validator's stability rollout and the PPO
+//!   evaluator take the same one);
 //! * [`rundir`]: `individuals.jsonl`, `generations.csv`, checkpoints and resume.
 
 #![warn(missing_docs)]
@@ -37,7 +39,6 @@ pub mod rundir;
 pub mod sampling;
 pub mod setup;
 pub mod stats;
-pub mod tasks;
 pub mod ted_distance;
 pub mod validate;
 
@@ -45,3 +46,4 @@ pub use config::{EvolutionConfig, OperatorKind};
 pub use engine::{Components, Distance, Engine, ModelSource, SeedDesign};
 pub use error::{EvolutionError, Result};
 pub use individual::{Individual, IndividualId};
+pub use rundir::{RunData, RunDir};

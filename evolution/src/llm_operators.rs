@@ -180,7 +180,7 @@ pub fn install(config: &EvolutionConfig, run_dir: &Path, parts: &mut Components)
     let op = Arc::new(llm::LlmOperator::new(
         client,
         Arc::new(prompts),
-        config.task.clone(),
+        config.task.to_string(),
     ));
     let variation = Arc::new(LlmVariation {
         op: Arc::clone(&op),

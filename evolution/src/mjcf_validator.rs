@@ -7,12 +7,12 @@
 use std::sync::Arc;
 
 use rand::RngExt;
+use tasks::TaskFactory;
 
 use crate::bounds::DesignBounds;
 use crate::codec;
 use crate::edits::check_bounds;
 use crate::rng::{Purpose, stream};
-use crate::tasks::TaskFactory;
 use crate::validate::{Validated, Validator};
 
 /// The MJCF validator.

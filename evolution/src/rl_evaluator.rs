@@ -1,4 +1,4 @@
-//! The paper's two-stage proxy fitness with PPO (§4.2, Appendix F), on the four benchmarks:
+//! The paper's two-stage proxy fitness with PPO (§4.2, Appendix F), on any task:
 //! π0 is a graph policy trained on the seed designs (one after another); stage 1 drives a
 //! child zero-shot with its parent's policy (re-bound to the child's tree) → F1; a child below
 //! the threshold relative to its parent stops there; stage 2 fine-tunes a copy of the parent's
@@ -10,49 +10,49 @@ use std::path::PathBuf;
 use std::sync::Arc;
 use std::time::Instant;
 
-use physics::Backend;
 use rl::{Checkpoint, Flow, Policy, PolicyKind, PpoConfig, RobotSetup};
-use tasks::{TaskKind, TaskOptions};
+use tasks::TaskFactory;
 
 use crate::codec;
 use crate::evaluate::{EvalRequest, EvalResult, Evaluator, PretrainRequest, passes_stage1};
 use crate::stats::{RolloutStats, collect};
 
-/// PPO-based evaluator for the built-in tasks.
-#[derive(Debug, Clone)]
+/// PPO-based evaluator on the tasks one [`TaskFactory`] builds (a built-in benchmark or a
+/// program's own task).
+#[derive(Clone)]
 pub struct RlEvaluator {
     /// PPO settings for pretraining and fine-tuning.
     pub ppo: PpoConfig,
-    /// Task options (the horizon is taken from each request).
-    pub options: TaskOptions,
+    /// Builds the task every design is trained and scored on.
+    pub tasks: Arc<dyn TaskFactory>,
+}
+
+impl std::fmt::Debug for RlEvaluator {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("RlEvaluator")
+            .field("ppo", &self.ppo)
+            .field("task", &self.tasks.id())
+            .finish()
+    }
 }
 
 impl RlEvaluator {
-    /// An evaluator with these PPO settings and default task options.
-    pub fn new(ppo: PpoConfig) -> Self {
-        RlEvaluator {
-            ppo,
-            options: TaskOptions::default(),
-        }
+    /// An evaluator with these PPO settings on the tasks `tasks` builds.
+    pub fn new(ppo: PpoConfig, tasks: Arc<dyn TaskFactory>) -> Self {
+        RlEvaluator { ppo, tasks }
     }
 
-    fn robot(
-        &self,
-        task: &str,
-        backend: Backend,
-        xml: &str,
-        horizon: usize,
-    ) -> Result<RobotSetup, String> {
-        let kind: TaskKind = task.parse()?;
+    /// The robot of a request's design, on this evaluator's task; a request for another task
+    /// is an error.
+    fn robot(&self, task: &tasks::TaskId, xml: &str) -> Result<RobotSetup, String> {
+        let own = self.tasks.id();
+        if *task != own {
+            return Err(format!(
+                "the request is for the {task} task but this evaluator runs {own}"
+            ));
+        }
         let model = codec::parse(xml).map_err(|e| format!("does not parse: {e}"))?;
-        let mut options = self.options.clone();
-        options.horizon = horizon;
-        Ok(RobotSetup {
-            task: kind,
-            model: Arc::new(model),
-            backend,
-            options,
-        })
+        Ok(RobotSetup::new(Arc::clone(&self.tasks), Arc::new(model)))
     }
 }
 
@@ -71,21 +71,10 @@ pub fn rollout_stats(
     let bound = policy.rebind(task.spec()).map_err(|e| e.to_string())?;
     let inference = bound.inference();
     let nu = task.spec().action_dim;
+    let horizon = task.spec().horizon;
     let mut act =
         |obs: &tasks::Observation| inference.act_mean(&[obs]).unwrap_or_else(|_| vec![0.0; nu]);
-    collect(task.as_mut(), &mut act, seed, robot.options.horizon).map_err(|e| e.to_string())
-}
-
-/// Saves a checkpoint directory so that it appears complete or not at all: written beside
-/// its destination, then renamed into place (a worker killed half way leaves no half policy).
-fn save_atomic(ckpt: &Checkpoint, out: &std::path::Path) -> Result<(), String> {
-    let tmp = out.with_extension(format!("tmp{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&tmp);
-    ckpt.save(&tmp).map_err(|e| e.to_string())?;
-    if out.exists() {
-        std::fs::remove_dir_all(out).map_err(|e| format!("{}: {e}", out.display()))?;
-    }
-    std::fs::rename(&tmp, out).map_err(|e| format!("{}: {e}", out.display()))
+    collect(task.as_mut(), &mut act, seed, horizon).map_err(|e| e.to_string())
 }
 
 impl Evaluator for RlEvaluator {
@@ -97,7 +86,7 @@ impl Evaluator for RlEvaluator {
         let mut policy: Option<Policy> = None;
         let mut hash = String::new();
         for (k, xml) in req.seeds.iter().enumerate() {
-            let robot = self.robot(&req.task, req.backend, xml, self.options.horizon)?;
+            let robot = self.robot(&req.task, xml)?;
             hash = codec::hash(&robot.model);
             let seed = req.seed.wrapping_add(k as u64);
             let (p, _) = match &policy {
@@ -122,7 +111,7 @@ impl Evaluator for RlEvaluator {
     }
 
     fn evaluate(&self, req: &EvalRequest) -> EvalResult {
-        let robot = match self.robot(&req.task, req.backend, &req.xml, req.horizon) {
+        let robot = match self.robot(&req.task, &req.xml) {
             Ok(r) => r,
             Err(e) => return EvalResult::failed(e),
         };
@@ -186,7 +175,7 @@ impl Evaluator for RlEvaluator {
         }
         let mut ckpt = Checkpoint::new(tuned, codec::hash(&robot.model), req.seed);
         ckpt.meta.eval = Some(s2.clone());
-        if let Err(e) = save_atomic(&ckpt, &req.policy_out) {
+        if let Err(e) = ckpt.save_atomic(&req.policy_out) {
             return EvalResult::failed(format!("saving the fine-tuned policy: {e}"));
         }
         EvalResult {

@@ -7,8 +7,13 @@
 //! DIR/generations.csv      per generation and island: best, mean, diversity, counts
 //! DIR/best.xml             best design so far
 //! DIR/best/gen_NNNN.xml    best design after each generation
-//! DIR/policies/            π0 and the policies of current members (elite policies)
+//! DIR/policies/            π0 and the policies of current members (elite policies): each an
+//!                          rl checkpoint directory (`rl::Checkpoint`, the format `morphogen
+//!                          train` writes as `latest/` and `best/`)
 //! ```
+//!
+//! [`RunDir::existing`] opens a run for reading only and [`RunDir::read`] returns everything in
+//! it as a [`RunData`]; reports, the viewer and final evaluations read runs only through these.
 //!
 //! The log files are only ever appended to; the checkpoint records their lengths, and resuming
 //! first truncates them back to those lengths, so whatever an interrupted generation had
@@ -85,7 +90,45 @@ pub struct GenerationRow {
 }
 
 impl GenerationRow {
-    fn to_csv(&self) -> String {
+    /// Parses one data line of `generations.csv` (`line` is its 1-based number, for errors).
+    pub fn from_csv(text: &str, line: usize) -> std::result::Result<GenerationRow, String> {
+        let bad = |what: String| format!("line {line}: {what}");
+        let f: Vec<&str> = text.split(',').collect();
+        if f.len() != 10 {
+            return Err(bad(format!("{} fields, expected 10", f.len())));
+        }
+        let opt_f64 = |s: &str, name: &str| -> std::result::Result<Option<f64>, String> {
+            if s.is_empty() {
+                return Ok(None);
+            }
+            s.parse()
+                .map(Some)
+                .map_err(|_| bad(format!("{name} `{s}` is not a number")))
+        };
+        let int = |s: &str, name: &str| -> std::result::Result<u64, String> {
+            s.parse()
+                .map_err(|_| bad(format!("{name} `{s}` is not a whole number")))
+        };
+        Ok(GenerationRow {
+            generation: int(f[0], "generation")? as u32,
+            island: int(f[1], "island")? as usize,
+            best: opt_f64(f[2], "best")?,
+            mean: opt_f64(f[3], "mean")?,
+            diversity: opt_f64(f[4], "diversity")?.unwrap_or(0.0),
+            members: int(f[5], "members")? as usize,
+            candidates: int(f[6], "candidates")? as usize,
+            rejected: int(f[7], "rejected")? as usize,
+            screened: int(f[8], "screened")? as usize,
+            best_id: if f[9].is_empty() {
+                None
+            } else {
+                Some(int(f[9], "best_id")?)
+            },
+        })
+    }
+
+    /// The row as one line of `generations.csv`.
+    pub fn to_csv(&self) -> String {
         let f = |v: Option<f64>| v.map_or(String::new(), |x| format!("{x:.6}"));
         format!(
             "{},{},{},{},{:.6},{},{},{},{},{}\n",
@@ -141,13 +184,7 @@ impl RunDir {
         let dir = RunDir {
             root: root.to_path_buf(),
         };
-        let cfg_path = dir.root.join("config.json");
-        let text = fs::read_to_string(&cfg_path).map_err(|e| EvolutionError::io(&cfg_path, e))?;
-        let config: EvolutionConfig =
-            serde_json::from_str(&text).map_err(|e| EvolutionError::Corrupt {
-                path: cfg_path.clone(),
-                message: e.to_string(),
-            })?;
+        let config = dir.read_config()?;
         let state = dir.load_state()?;
         match &state {
             Some(s) => {
@@ -166,6 +203,60 @@ impl RunDir {
             .map_err(|e| EvolutionError::io(&dir.root, e))?;
         fs::create_dir_all(dir.root.join("best")).map_err(|e| EvolutionError::io(&dir.root, e))?;
         Ok((dir, config, state))
+    }
+
+    /// An existing run directory, for reading only: nothing in it is created, truncated or
+    /// changed (resuming truncates the logs; reading must not). Errors when `root` is not a
+    /// directory or has no `config.json` and `individuals.jsonl`.
+    pub fn existing(root: &Path) -> Result<RunDir> {
+        let not_a_run = |reason: &str| EvolutionError::NotARun {
+            path: root.to_path_buf(),
+            reason: reason.to_string(),
+        };
+        if !root.is_dir() {
+            return Err(not_a_run("is not a directory"));
+        }
+        if !is_run_dir(root) {
+            return Err(not_a_run(
+                "is not a run directory (no config.json and individuals.jsonl; make one with \
+                 `morphogen evolve`)",
+            ));
+        }
+        Ok(RunDir {
+            root: root.to_path_buf(),
+        })
+    }
+
+    /// Reads everything the run holds (configuration, every candidate, the per-generation
+    /// rows and the checkpoint) without changing anything.
+    pub fn read(&self) -> Result<RunData> {
+        Ok(RunData {
+            dir: self.root.clone(),
+            config: self.read_config()?,
+            individuals: self.read_individuals()?,
+            generations: self.read_generations()?,
+            state: self.load_state()?,
+        })
+    }
+
+    /// Reads `config.json`.
+    pub fn read_config(&self) -> Result<EvolutionConfig> {
+        let path = self.root.join("config.json");
+        let text = fs::read_to_string(&path).map_err(|e| EvolutionError::io(&path, e))?;
+        serde_json::from_str(&text).map_err(|e| EvolutionError::Corrupt {
+            path,
+            message: e.to_string(),
+        })
+    }
+
+    /// Reads `generations.csv` (none when the file does not exist yet).
+    pub fn read_generations(&self) -> Result<Vec<GenerationRow>> {
+        let path = self.generations_path();
+        if !path.is_file() {
+            return Ok(Vec::new());
+        }
+        let text = fs::read_to_string(&path).map_err(|e| EvolutionError::io(&path, e))?;
+        parse_generations(&text).map_err(|message| EvolutionError::Corrupt { path, message })
     }
 
     /// The directory.
@@ -191,6 +282,11 @@ impl RunDir {
     /// `policies/<name>`, relative to the run directory.
     pub fn policy_rel(&self, name: &str) -> PathBuf {
         PathBuf::from("policies").join(name)
+    }
+
+    /// Loads a stored policy (a path as recorded in the run, relative to the run directory).
+    pub fn load_policy(&self, rel: &Path) -> rl::Result<rl::Checkpoint> {
+        rl::Checkpoint::load(self.abs(rel))
     }
 
     /// Makes a run-relative path absolute.
@@ -279,6 +375,41 @@ impl RunDir {
     }
 }
 
+/// Whether `dir` looks like a run directory (has `config.json` and `individuals.jsonl`).
+pub fn is_run_dir(dir: &Path) -> bool {
+    dir.join("config.json").is_file() && dir.join("individuals.jsonl").is_file()
+}
+
+/// The default place for what a tool makes from the run in `run`: a sibling named after it,
+/// `runs/x` → `runs/x-<suffix>` (never inside the run directory).
+pub fn beside(run: &Path, suffix: &str) -> PathBuf {
+    let abs;
+    let named = if run.file_name().is_some() {
+        run
+    } else {
+        abs = std::path::absolute(run).unwrap_or_else(|_| run.to_path_buf());
+        &abs
+    };
+    let name = named
+        .file_name()
+        .map_or("run".into(), |n| n.to_string_lossy().into_owned());
+    named.with_file_name(format!("{name}-{suffix}"))
+}
+
+/// Parses `generations.csv` (header [`GENERATIONS_HEADER`]); errors name the line.
+pub fn parse_generations(text: &str) -> std::result::Result<Vec<GenerationRow>, String> {
+    let mut lines = text.lines().enumerate();
+    match lines.next() {
+        Some((_, h)) if h.trim() == GENERATIONS_HEADER => {}
+        Some((_, h)) => return Err(format!("header is `{h}`, expected `{GENERATIONS_HEADER}`")),
+        None => return Ok(Vec::new()),
+    }
+    lines
+        .filter(|(_, l)| !l.trim().is_empty())
+        .map(|(i, l)| GenerationRow::from_csv(l, i + 1))
+        .collect()
+}
+
 fn append(path: &Path, text: &str) -> Result<u64> {
     let mut f = OpenOptions::new()
         .append(true)
@@ -317,4 +448,136 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
         f.sync_all().map_err(|e| EvolutionError::io(&tmp, e))?;
     }
     fs::rename(&tmp, path).map_err(|e| EvolutionError::io(path, e))
+}
+
+/// Everything a run directory holds, read without changing it ([`RunDir::read`]), and the
+/// choices reports and final evaluations make from it.
+#[derive(Debug, Clone)]
+pub struct RunData {
+    /// The directory.
+    pub dir: PathBuf,
+    /// Its configuration.
+    pub config: EvolutionConfig,
+    /// Every candidate, in the order they were logged.
+    pub individuals: Vec<Individual>,
+    /// Per generation and island statistics.
+    pub generations: Vec<GenerationRow>,
+    /// The last checkpoint (`None` before the seed generation was checkpointed).
+    pub state: Option<RunState>,
+}
+
+impl RunData {
+    /// Reads the run directory `dir` (see [`RunDir::existing`]).
+    pub fn load(dir: &Path) -> Result<RunData> {
+        RunDir::existing(dir)?.read()
+    }
+
+    /// The `k` best generated designs (generation ≥ 1, not migrant copies, accepted), one per
+    /// distinct design, best proxy fitness first (ties: lower id).
+    pub fn top_generated(&self, k: usize) -> Vec<&Individual> {
+        distinct_best(
+            self.individuals
+                .iter()
+                .filter(|i| i.accepted() && i.generation > 0 && !i.is_migrant_copy()),
+            k,
+        )
+    }
+
+    /// The `k` best designs of any origin (seed designs included), distinct, best first.
+    pub fn top_any(&self, k: usize) -> Vec<&Individual> {
+        distinct_best(
+            self.individuals
+                .iter()
+                .filter(|i| i.accepted() && !i.is_migrant_copy()),
+            k,
+        )
+    }
+
+    /// The seed designs (generation 0), one per distinct design, in id order.
+    pub fn seed_designs(&self) -> Vec<&Individual> {
+        let mut seen = std::collections::HashSet::new();
+        self.individuals
+            .iter()
+            .filter(|i| i.generation == 0 && i.is_seed() && !i.xml_hash.is_empty())
+            .filter(|i| seen.insert(i.xml_hash.clone()))
+            .collect()
+    }
+
+    /// The individual with this id.
+    pub fn individual(&self, id: IndividualId) -> Option<&Individual> {
+        self.individuals.iter().find(|i| i.id == id)
+    }
+}
+
+fn distinct_best<'a>(it: impl Iterator<Item = &'a Individual>, k: usize) -> Vec<&'a Individual> {
+    let mut all: Vec<&Individual> = it.collect();
+    all.sort_by(|a, b| crate::individual::best_first(a, b));
+    let mut seen = std::collections::HashSet::new();
+    all.into_iter()
+        .filter(|i| seen.insert(i.xml_hash.clone()))
+        .take(k)
+        .collect()
+}
+
+/// A short, file-name-safe name for a seed design (`gym_hopper` for "seed design
+/// gym_hopper.xml").
+pub fn seed_name(ind: &Individual) -> String {
+    let raw = ind
+        .change
+        .as_deref()
+        .and_then(|c| c.strip_prefix("seed design "))
+        .map(|s| s.trim_end_matches(".xml").to_string())
+        .unwrap_or_else(|| format!("seed{}", ind.id));
+    safe_name(&raw)
+}
+
+/// Keeps `[A-Za-z0-9_-]`, replacing anything else with `_`.
+pub fn safe_name(raw: &str) -> String {
+    raw.chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || c == '_' || c == '-' {
+                c
+            } else {
+                '_'
+            }
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn generations_round_trip_and_errors_name_the_line() {
+        let text = format!(
+            "{GENERATIONS_HEADER}\n0,0,1.500000,1.000000,0.250000,3,3,0,0,2\n1,1,,,0.000000,0,4,4,0,\n"
+        );
+        let rows = parse_generations(&text).unwrap();
+        assert_eq!(rows.len(), 2);
+        assert_eq!(rows[0].best, Some(1.5));
+        assert_eq!(rows[0].best_id, Some(2));
+        assert_eq!(rows[1].best, None);
+        assert_eq!(rows[1].rejected, 4);
+        let again: String = rows.iter().map(GenerationRow::to_csv).collect();
+        assert_eq!(format!("{GENERATIONS_HEADER}\n{again}"), text);
+        let bad = format!("{GENERATIONS_HEADER}\n0,0,x,1,0,3,3,0,0,2\n");
+        let err = parse_generations(&bad).unwrap_err();
+        assert!(err.contains("line 2") && err.contains("best"), "{err}");
+        assert!(parse_generations("a,b\n").unwrap_err().contains("header"));
+    }
+
+    #[test]
+    fn names_are_file_safe_and_outputs_go_beside_the_run() {
+        assert_eq!(safe_name("gym hopper/1.xml"), "gym_hopper_1_xml");
+        assert_eq!(
+            beside(Path::new("runs/hopper-seed1"), "final"),
+            Path::new("runs/hopper-seed1-final")
+        );
+        assert_eq!(
+            beside(Path::new("runs/x/"), "report"),
+            Path::new("runs/x-report")
+        );
+        assert!(!beside(Path::new("."), "report").starts_with("."));
+    }
 }

@@ -1,11 +1,14 @@
-//! Assembling a run from its configuration: the seed designs of a task, and the
-//! [`Components`] the CLI uses (MJCF validator, the configured operator, the heuristic critic,
-//! PPO evaluation in worker processes, TED distance). Programs embedding the engine can use
-//! these as they are or replace any part.
+//! Assembling a run from its configuration: the seed designs of a task, the task factory, and
+//! the [`Components`] the CLI uses (MJCF validator, the configured operator, the heuristic
+//! critic, PPO evaluation in worker processes, TED distance). Programs embedding the engine can
+//! use these as they are or replace any part; a program with its own task passes its
+//! [`TaskFactory`] to [`components_with`] and [`RlEvaluator::new`].
 
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::time::Duration;
+
+use tasks::{BuiltinTask, TaskFactory};
 
 use crate::bounds::DesignBounds;
 use crate::config::{EvolutionConfig, OperatorKind};
@@ -20,7 +23,6 @@ use crate::operators::builtin::BuiltinOperator;
 use crate::operators::rgs::RgsOperator;
 use crate::operators::{Crossover, Mutate};
 use crate::rl_evaluator::RlEvaluator;
-use crate::tasks::{BuiltinTask, TaskFactory};
 use crate::ted_distance::{ParsedModels, TedDistance};
 
 /// Reads every `*.xml` in `dir`, sorted by file name.
@@ -59,7 +61,7 @@ pub fn seeds_dir(config: &EvolutionConfig, fallback_root: Option<&Path>) -> Path
     if let Some(d) = &config.seeds_dir {
         return d.clone();
     }
-    let rel = Path::new("assets").join("seeds").join(&config.task);
+    let rel = Path::new("assets").join("seeds").join(config.task.name());
     if rel.is_dir() {
         return rel;
     }
@@ -69,26 +71,46 @@ pub fn seeds_dir(config: &EvolutionConfig, fallback_root: Option<&Path>) -> Path
     }
 }
 
+/// The task factory of a configuration with a built-in task: the benchmark on the configured
+/// backend, with episodes of `fitness.horizon` steps. A custom task is an error (its program
+/// supplies the factory).
+pub fn task_factory(config: &EvolutionConfig) -> Result<Arc<dyn TaskFactory>> {
+    let Some(kind) = config.task.kind() else {
+        return Err(EvolutionError::Config(format!(
+            "task `{}` is not a built-in task (hopper, ant, swimmer, gap); a custom task needs \
+             the program that defines it to supply its TaskFactory",
+            config.task
+        )));
+    };
+    Ok(Arc::new(
+        BuiltinTask::new(kind, config.backend).with_horizon(config.fitness.horizon),
+    ))
+}
+
 /// The evaluator the configuration asks for: PPO in worker processes (`worker` is the
 /// command that serves [`crate::evaluate::worker`] requests), or in this process.
 pub fn evaluator(
     config: &EvolutionConfig,
     worker: Option<(PathBuf, Vec<String>)>,
-) -> Arc<dyn Evaluator> {
-    match worker {
+) -> Result<Arc<dyn Evaluator>> {
+    Ok(match worker {
         Some((program, args)) if config.evaluation.subprocess => Arc::new(SubprocessEvaluator {
             program,
             args,
             timeout: Duration::from_secs_f64(config.evaluation.timeout_seconds),
             pretrain_timeout: None,
         }),
-        _ => Arc::new(rl_evaluator(config)),
-    }
+        _ => Arc::new(rl_evaluator(config)?),
+    })
 }
 
-/// The in-process PPO evaluator of a configuration (what a worker process runs).
-pub fn rl_evaluator(config: &EvolutionConfig) -> RlEvaluator {
-    RlEvaluator::new(config.fitness.ppo.clone())
+/// The in-process PPO evaluator of a configuration with a built-in task (what a worker
+/// process runs).
+pub fn rl_evaluator(config: &EvolutionConfig) -> Result<RlEvaluator> {
+    Ok(RlEvaluator::new(
+        config.fitness.ppo.clone(),
+        task_factory(config)?,
+    ))
 }
 
 /// A mutation operator and, when it has one, a crossover operator.
@@ -124,8 +146,23 @@ pub fn bounds(config: &EvolutionConfig) -> DesignBounds {
 
 /// The components of a run on a built-in task with a built-in operator.
 pub fn components(config: &EvolutionConfig, evaluator: Arc<dyn Evaluator>) -> Result<Components> {
-    let tasks: Arc<dyn TaskFactory> =
-        Arc::new(BuiltinTask::new(&config.task, config.backend).map_err(EvolutionError::Config)?);
+    components_with(config, task_factory(config)?, evaluator)
+}
+
+/// The components of a run with a built-in operator on the tasks `tasks` builds (validated by
+/// a stability rollout on them). `tasks.id()` must be the configured task.
+pub fn components_with(
+    config: &EvolutionConfig,
+    tasks: Arc<dyn TaskFactory>,
+    evaluator: Arc<dyn Evaluator>,
+) -> Result<Components> {
+    if tasks.id() != config.task {
+        return Err(EvolutionError::Config(format!(
+            "the task factory builds the {} task but the run is for {}",
+            tasks.id(),
+            config.task
+        )));
+    }
     let (mutate, crossover) = operators(config.operator)?;
     Ok(Components {
         validator: Arc::new(MjcfValidator {

@@ -56,7 +56,7 @@ fn taking_apart_and_putting_back_is_the_identity() {
 fn every_seed_is_within_its_task_bounds() {
     let mut bad = Vec::new();
     for (task, name, m) in seeds() {
-        let b = DesignBounds::for_task(&task);
+        let b = DesignBounds::for_task(&task.parse().unwrap());
         if let Err(e) = edits::check_bounds(&m, &b) {
             bad.push(format!("{name} ({task}): {e}"));
         }
@@ -67,8 +67,8 @@ fn every_seed_is_within_its_task_bounds() {
 #[test]
 fn edits_keep_the_model_consistent() {
     for (task, name, m) in seeds() {
-        let plane = MotionPlane::for_task(&task);
-        let bounds = DesignBounds::for_task(&task);
+        let plane = MotionPlane::for_task(&task.parse().unwrap());
+        let bounds = DesignBounds::for_task(&task.parse().unwrap());
         let base = Design::from_model(&m);
         let paths = base.paths();
         for p in paths.iter().skip(1) {

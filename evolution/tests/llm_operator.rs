@@ -105,11 +105,11 @@ fn an_invalid_answer_is_repaired_and_the_child_is_canonical() {
     let (url, seen) = server(vec![unactuated, format!("```xml\n{fixed}\n```")]);
     let cfg = config(&url);
     let dir = run_dir("repair");
-    let mut parts = setup::components(&cfg, setup::evaluator(&cfg, None)).unwrap();
+    let mut parts = setup::components(&cfg, setup::evaluator(&cfg, None).unwrap()).unwrap();
     llm_operators::install(&cfg, &dir, &mut parts).unwrap();
-    let bounds = DesignBounds::for_task("hopper");
+    let bounds = DesignBounds::for_task(&"hopper".parse().unwrap());
     let ctx = OperatorContext {
-        task: "hopper",
+        task: &"hopper".parse().unwrap(),
         bounds: &bounds,
         generation: 1,
         island: 0,
@@ -150,11 +150,11 @@ fn a_model_that_never_answers_validly_is_rejected_with_every_reason() {
     let (url, _) = server(vec!["no XML here".into()]);
     let cfg = config(&url);
     let dir = run_dir("reject");
-    let mut parts = setup::components(&cfg, setup::evaluator(&cfg, None)).unwrap();
+    let mut parts = setup::components(&cfg, setup::evaluator(&cfg, None).unwrap()).unwrap();
     llm_operators::install(&cfg, &dir, &mut parts).unwrap();
-    let bounds = DesignBounds::for_task("hopper");
+    let bounds = DesignBounds::for_task(&"hopper".parse().unwrap());
     let ctx = OperatorContext {
-        task: "hopper",
+        task: &"hopper".parse().unwrap(),
         bounds: &bounds,
         generation: 1,
         island: 0,
@@ -178,14 +178,14 @@ fn the_critic_answer_becomes_the_critique() {
     ]);
     let cfg = config(&url);
     let dir = run_dir("critic");
-    let mut parts = setup::components(&cfg, setup::evaluator(&cfg, None)).unwrap();
+    let mut parts = setup::components(&cfg, setup::evaluator(&cfg, None).unwrap()).unwrap();
     llm_operators::install(&cfg, &dir, &mut parts).unwrap();
     let critic = parts.critic.unwrap();
     let c = critic
         .critique(&CritiqueInput {
             individual: &parent,
             model: None,
-            task: "hopper",
+            task: &"hopper".parse().unwrap(),
         })
         .unwrap();
     assert!(c.text.contains("Lengthen the leg"), "{}", c.text);

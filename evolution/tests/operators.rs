@@ -65,10 +65,10 @@ fn check_child(xml: &str, parent: &Individual, bounds: &DesignBounds, what: &str
 fn builtin_children_are_valid_and_within_bounds() {
     let op = BuiltinOperator::default();
     for task in ["hopper", "ant", "swimmer", "gap"] {
-        let bounds = DesignBounds::for_task(task);
+        let bounds = DesignBounds::for_task(&task.parse().unwrap());
         let parents = seeds(task);
         let ctx = OperatorContext {
-            task,
+            task: &task.parse().unwrap(),
             bounds: &bounds,
             generation: 1,
             island: 0,
@@ -105,13 +105,13 @@ fn builtin_follows_the_critique() {
     let op = BuiltinOperator {
         follow_critique: 1.0,
     };
-    let bounds = DesignBounds::for_task("hopper");
+    let bounds = DesignBounds::for_task(&"hopper".parse().unwrap());
     let parent = seeds("hopper")
         .into_iter()
         .find(|s| s.xml.contains("gym_hopper"))
         .unwrap();
     let ctx = OperatorContext {
-        task: "hopper",
+        task: &"hopper".parse().unwrap(),
         bounds: &bounds,
         generation: 1,
         island: 0,
@@ -195,10 +195,10 @@ fn blind_children_are_valid_and_follow_nge_mix() {
     let op = BlindOperator::default();
     let mut counts: HashMap<String, usize> = HashMap::new();
     for task in ["hopper", "ant", "swimmer"] {
-        let bounds = DesignBounds::for_task(task);
+        let bounds = DesignBounds::for_task(&task.parse().unwrap());
         let parents = seeds(task);
         let ctx = OperatorContext {
-            task,
+            task: &task.parse().unwrap(),
             bounds: &bounds,
             generation: 1,
             island: 0,
@@ -235,10 +235,10 @@ fn blind_children_are_valid_and_follow_nge_mix() {
 fn rgs_children_are_fresh_random_designs() {
     let op = RgsOperator::default();
     for task in ["hopper", "ant", "swimmer"] {
-        let bounds = DesignBounds::for_task(task);
+        let bounds = DesignBounds::for_task(&task.parse().unwrap());
         let parent = &seeds(task)[0];
         let ctx = OperatorContext {
-            task,
+            task: &task.parse().unwrap(),
             bounds: &bounds,
             generation: 1,
             island: 0,

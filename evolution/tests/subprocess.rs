@@ -12,15 +12,13 @@ use evolution::evaluate::{EvalRequest, EvalResult, Evaluator};
 fn request() -> EvalRequest {
     EvalRequest {
         id: 1,
-        task: "hopper".into(),
-        backend: physics::Backend::Articulated,
+        task: tasks::TaskKind::Hopper.into(),
         xml: "<mujoco/>".into(),
         parent_policy: None,
         parent_fitness: None,
         stage1_threshold: 0.3,
         finetune_steps: 10,
         episodes: 1,
-        horizon: 10,
         policy_out: PathBuf::from("/nonexistent/p"),
         seed: 1,
     }

@@ -9,14 +9,17 @@ use evolution::bounds::DesignBounds;
 use evolution::critic::{Critic, CritiqueInput, Focus, HeuristicCritic};
 use evolution::mjcf_validator::MjcfValidator;
 use evolution::stats::{ActuatorStat, ContactStat, JointStat, RolloutStats, collect};
-use evolution::tasks::{BuiltinTask, TaskFactory};
 use evolution::validate::Validator;
 use evolution::{Individual, codec};
+use tasks::{BuiltinTask, TaskFactory};
 
 fn validator(task: &str) -> MjcfValidator {
     MjcfValidator {
-        tasks: Arc::new(BuiltinTask::new(task, physics::Backend::Articulated).unwrap()),
-        bounds: DesignBounds::for_task(task),
+        tasks: Arc::new(BuiltinTask::new(
+            task.parse().unwrap(),
+            physics::Backend::Articulated,
+        )),
+        bounds: DesignBounds::for_task(&task.parse().unwrap()),
         stability_steps: 40,
     }
 }
@@ -101,7 +104,7 @@ fn a_design_the_task_cannot_run_is_rejected() {
     )
     .unwrap();
     let mut v = validator("hopper");
-    v.bounds = DesignBounds::for_task("ant");
+    v.bounds = DesignBounds::for_task(&tasks::TaskKind::Ant.into());
     let err = v.validate(&ant).unwrap_err();
     assert!(err.contains("task refuses"), "{err}");
 }
@@ -123,7 +126,7 @@ fn individual(xml: &str, stats: RolloutStats) -> Individual {
 fn the_critic_reads_a_real_rollout() {
     let xml = hopper();
     let model = Arc::new(codec::parse(&xml).unwrap());
-    let tasks = BuiltinTask::new("hopper", physics::Backend::Articulated).unwrap();
+    let tasks = BuiltinTask::new(tasks::TaskKind::Hopper, physics::Backend::Articulated);
     let mut task = tasks.make(Arc::clone(&model)).unwrap();
     // full positive torque on every motor: joints end at a limit, motors saturate, it falls
     let mut act = |_: &tasks::Observation| vec![1.0f32; 3];
@@ -140,7 +143,7 @@ fn the_critic_reads_a_real_rollout() {
         .critique(&CritiqueInput {
             individual: &ind,
             model: Some(&model),
-            task: "hopper",
+            task: &"hopper".parse().unwrap(),
         })
         .unwrap();
     assert!(c.focus.is_some(), "{c:?}");
@@ -196,7 +199,7 @@ fn the_critic_names_the_most_severe_problem() {
             .critique(&CritiqueInput {
                 individual: &individual(&xml, s),
                 model: Some(&model),
-                task: "hopper",
+                task: &"hopper".parse().unwrap(),
             })
             .unwrap()
     };

@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 /// Result alias of this crate.
 pub type Result<T, E = ReportError> = std::result::Result<T, E>;
 
-/// What went wrong while reading a run, training, plotting or writing a page.
+/// What went wrong while reading a run, plotting or writing a page.
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
 pub enum ReportError {
@@ -36,17 +36,7 @@ pub enum ReportError {
         /// Why.
         message: String,
     },
-    /// Training or evaluating a controller failed.
-    #[error("training {design}, seed {seed}: {source}")]
-    Train {
-        /// The design's label.
-        design: String,
-        /// The training seed.
-        seed: u64,
-        /// The cause.
-        source: rl::RlError,
-    },
-    /// The evolution engine failed.
+    /// A run directory could not be read.
     #[error(transparent)]
     Evolution(#[from] evolution::EvolutionError),
     /// Drawing a picture failed.
@@ -86,7 +76,7 @@ pub(crate) fn read_to_string(path: &Path) -> Result<String> {
 }
 
 /// Writes a file, creating its directory.
-pub(crate) fn write_file(path: &Path, bytes: impl AsRef<[u8]>) -> Result<()> {
+pub fn write_file(path: &Path, bytes: impl AsRef<[u8]>) -> Result<()> {
     if let Some(dir) = path.parent()
         && !dir.as_os_str().is_empty()
     {
@@ -96,6 +86,6 @@ pub(crate) fn write_file(path: &Path, bytes: impl AsRef<[u8]>) -> Result<()> {
 }
 
 /// Creates a directory and its parents.
-pub(crate) fn create_dir(path: &Path) -> Result<()> {
+pub fn create_dir(path: &Path) -> Result<()> {
     std::fs::create_dir_all(path).map_err(|e| ReportError::io(path, e))
 }

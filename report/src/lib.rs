@@ -1,36 +1,32 @@
-//! Results for MorphoGen runs: the evidence of the paper's §5 and Appendices D–E, made from
-//! run directories.
+//! Renders MorphoGen run directories: the evidence of the paper's §5 and Appendices D–E as
+//! plots, pictures, Markdown and an interactive page. This crate only reads: it never writes
+//! into a run directory, never trains and never runs the evolution engine (that is the `lab`
+//! crate, whose final evaluations it also renders).
 //!
-//! * [`final_eval`]: retrain a run's top designs and its seed designs from scratch over
-//!   several seeds (FC / FTC budgets) → `final.json`, `final.md` (Table 1);
-//! * [`experiment`]: run several operators under one evaluation budget and seed, then the
-//!   final evaluation of each → `results.md` (Table 1 by operator, improvement over the seed
-//!   designs, Table 3 similarity, Table 4 diversity);
-//! * [`report`]: plots ([`plots`]), morphology pictures ([`picture`]) and `report.md` for a run;
+//! * [`run_report`]: plots ([`plots`]), morphology pictures ([`picture`]) and `report.md` for a
+//!   run, written beside it (`RUN-report/` by default);
 //! * [`viewer`]: a self-contained HTML page that draws designs in 3-D, plays rollouts and
 //!   shows a run's lineage;
-//! * underneath: [`rundata`] reads run directories, [`scene`] turns models and rollouts into
-//!   drawable bodies and poses, [`diversity`] wraps the `ted` crate's metrics.
+//! * [`finals`]: the format of final evaluations (`final.json`) and its Table 1;
+//! * underneath: [`scene`] turns models and rollouts into drawable bodies and poses,
+//!   [`rollout`] records a policy's rollout for the viewer, [`diversity`] wraps the `ted`
+//!   crate's metrics, [`markdown`] writes tables. Runs are read through `evolution::RunDir`.
 
 #![warn(missing_docs)]
 
 pub mod diversity;
 pub mod error;
-pub mod experiment;
-pub mod final_eval;
+pub mod finals;
 pub mod font;
 pub mod markdown;
 pub mod picture;
 pub mod plots;
-pub mod report;
 pub mod rollout;
-pub mod rundata;
+pub mod run_report;
 pub mod scene;
 pub mod viewer;
 
 pub use error::{ReportError, Result};
-pub use experiment::{ExperimentConfig, run_experiment};
-pub use final_eval::{FinalConfig, FinalReport, run_final};
-pub use report::{ReportOptions, write_report};
-pub use rundata::RunData;
+pub use finals::{FinalConfig, FinalReport};
+pub use run_report::{ReportOptions, write_report};
 pub use viewer::{ViewerInput, write_viewer};

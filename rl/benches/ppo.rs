@@ -14,7 +14,7 @@ use tasks::{EnvSpec, GraphSpec, TaskKind};
 
 fn chain_spec(n: usize) -> EnvSpec {
     EnvSpec {
-        task: TaskKind::Hopper,
+        task: TaskKind::Hopper.into(),
         graph: GraphSpec {
             n_nodes: n,
             node_dim: 49,

@@ -36,7 +36,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         None | Some("-") => PpoConfig::default(),
         Some(a) => serde_json::from_str(&std::fs::read_to_string(a).unwrap_or_else(|_| a.into()))?,
     };
-    let robot = RobotSetup::new(task, model, Backend::Articulated);
+    let robot = RobotSetup::builtin(task, model, Backend::Articulated);
     let env = robot.pool(
         config.num_envs,
         seed.wrapping_mul(0x2545_f491_4f6c_dd1d) + 1,

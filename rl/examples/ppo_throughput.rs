@@ -28,7 +28,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let model = Arc::new(mjcf::parse_file(&args[2])?);
     let kind: PolicyKind = args[3].parse()?;
     let backend: Backend = args[4].parse()?;
-    let robot = RobotSetup::new(task, model, backend);
+    let robot = RobotSetup::builtin(task, model, backend);
     let config: PpoConfig = match args.get(5).map(String::as_str) {
         None | Some("-") => PpoConfig::default(),
         Some(a) => serde_json::from_str(&std::fs::read_to_string(a).unwrap_or_else(|_| a.into()))?,

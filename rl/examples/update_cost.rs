@@ -33,7 +33,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let model = Arc::new(mjcf::parse_file(&args[2])?);
     let kind: PolicyKind = args[3].parse()?;
     let reps: usize = args[4].parse()?;
-    let robot = RobotSetup::new(task, model, Backend::Articulated);
+    let robot = RobotSetup::builtin(task, model, Backend::Articulated);
     let mut configs = Vec::new();
     for a in &args[5..] {
         let cfg: PpoConfig = if a == "-" {

@@ -10,7 +10,7 @@ use std::path::{Path, PathBuf};
 
 use burn::module::Module;
 use burn::store::ModuleRecord;
-use tasks::{EnvSpec, TaskKind};
+use tasks::{EnvSpec, TaskId};
 
 use crate::config::{PolicyKind, PpoConfig};
 use crate::error::{Result, RlError};
@@ -41,7 +41,7 @@ pub struct CheckpointMeta {
     /// Architecture.
     pub policy: PolicyKind,
     /// Task.
-    pub task: TaskKind,
+    pub task: TaskId,
     /// Canonical-XML hash of the robot the policy was last trained on (may be empty).
     pub robot_hash: String,
     /// Environment steps the policy has been trained for, over all runs.
@@ -83,7 +83,7 @@ impl Checkpoint {
             format: FORMAT.into(),
             version: VERSION,
             policy: policy.kind(),
-            task: policy.spec().task,
+            task: policy.spec().task.clone(),
             robot_hash: robot_hash.into(),
             steps_trained: policy.steps_trained(),
             config: policy.config().clone(),
@@ -122,6 +122,20 @@ impl Checkpoint {
         std::fs::write(&tmp_m, text).map_err(io_err(&tmp_m))?;
         std::fs::rename(&tmp_m, &meta).map_err(io_err(&meta))?;
         Ok(())
+    }
+
+    /// Saves the checkpoint directory so that it appears complete or not at all: written
+    /// beside `dir` under a temporary name, then renamed into place (a process killed half way
+    /// leaves no half policy, and readers never see one).
+    pub fn save_atomic(&self, dir: impl AsRef<Path>) -> Result<()> {
+        let dir = dir.as_ref();
+        let tmp = dir.with_extension(format!("tmp{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&tmp);
+        self.save(&tmp)?;
+        if dir.exists() {
+            std::fs::remove_dir_all(dir).map_err(io_err(dir))?;
+        }
+        std::fs::rename(&tmp, dir).map_err(io_err(dir))
     }
 
     /// Reads only the metadata of the checkpoint in `dir`.

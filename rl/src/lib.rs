@@ -25,5 +25,5 @@ pub use error::{Result, RlError};
 pub use evaluate::{EpisodeResult, EvalStats, evaluate};
 pub use policy::{Inference, Policy, PolicyOutput};
 pub use robot::{RobotSetup, evaluate_robot, fine_tune, train_new};
-pub use run::{RunOptions, RunProgress, RunSummary, Start, train_run};
+pub use run::{RunOptions, RunProgress, RunSummary, Start, TrainDir, train_run};
 pub use trainer::{Flow, IterationStats, TrainReport, Trainer};

@@ -10,7 +10,7 @@ use std::sync::Arc;
 
 use mjcf::Model;
 use physics::Backend;
-use tasks::{Task, TaskKind, TaskOptions, VecEnv, VecEnvOptions};
+use tasks::{BuiltinTask, Task, TaskFactory, TaskId, TaskKind, VecEnv, VecEnvOptions};
 
 use crate::config::{PolicyKind, PpoConfig};
 use crate::error::{Result, RlError};
@@ -18,53 +18,55 @@ use crate::evaluate::{EvalStats, evaluate};
 use crate::policy::Policy;
 use crate::trainer::{Flow, IterationStats, TrainReport, Trainer};
 
-/// Which robot, task and simulator a call works on.
-#[derive(Debug, Clone)]
+/// Which robot and task a call works on: the robot's compiled model and the factory that
+/// builds its task (any [`TaskFactory`]: a built-in benchmark or a program's own task).
+#[derive(Clone)]
 pub struct RobotSetup {
-    /// The task.
-    pub task: TaskKind,
+    /// Builds the task (and its simulator) for the robot.
+    pub tasks: Arc<dyn TaskFactory>,
     /// The robot (and world) as compiled MJCF.
     pub model: Arc<Model>,
-    /// Simulator backend.
-    pub backend: Backend,
-    /// Task options (horizon, frame skip, ...).
-    pub options: TaskOptions,
+}
+
+impl std::fmt::Debug for RobotSetup {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("RobotSetup")
+            .field("task", &self.tasks.id())
+            .field("model", &self.model.name)
+            .finish()
+    }
 }
 
 impl RobotSetup {
-    /// `task` on `model` with the default options.
-    pub fn new(task: TaskKind, model: Arc<Model>, backend: Backend) -> Self {
-        RobotSetup {
-            task,
-            model,
-            backend,
-            options: TaskOptions::default(),
-        }
+    /// The robot in `model` on the tasks `tasks` builds.
+    pub fn new(tasks: Arc<dyn TaskFactory>, model: Arc<Model>) -> Self {
+        RobotSetup { tasks, model }
+    }
+
+    /// Built-in benchmark `kind` on `backend` with the default task options.
+    pub fn builtin(kind: TaskKind, model: Arc<Model>, backend: Backend) -> Self {
+        RobotSetup::new(Arc::new(BuiltinTask::new(kind, backend)), model)
+    }
+
+    /// The task's id.
+    pub fn task(&self) -> TaskId {
+        self.tasks.id()
     }
 
     /// A pool of `n` environments whose episode seeds derive from `seed`.
     pub fn pool(&self, n: usize, seed: u64) -> Result<VecEnv> {
-        VecEnv::new(
-            self.task,
-            Arc::clone(&self.model),
-            self.backend,
-            &self.options,
-            &VecEnvOptions { n_envs: n, seed },
-        )
-        .map_err(RlError::from)
+        self.tasks
+            .pool(Arc::clone(&self.model), &VecEnvOptions { n_envs: n, seed })
+            .map_err(RlError::from)
     }
 
-    /// `n` independent tasks (for evaluation).
+    /// `n` independent tasks (for evaluation; at least one).
     pub fn tasks(&self, n: usize) -> Result<Vec<Box<dyn Task>>> {
         (0..n.max(1))
             .map(|_| {
-                tasks::make(
-                    self.task,
-                    Arc::clone(&self.model),
-                    self.backend,
-                    &self.options,
-                )
-                .map_err(RlError::from)
+                self.tasks
+                    .make(Arc::clone(&self.model))
+                    .map_err(RlError::from)
             })
             .collect()
     }

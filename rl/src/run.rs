@@ -5,10 +5,14 @@
 //! ```text
 //! OUT/metrics.csv   one row per iteration (columns: metrics::CSV_HEADER)
 //! OUT/curve.png     training and evaluation return against steps
-//! OUT/latest/       checkpoint after the last iteration
+//! OUT/latest/       checkpoint after the last iteration (a `Checkpoint` directory)
 //! OUT/best/         checkpoint with the best evaluation return
-//! OUT/summary.json  TrainSummary
+//! OUT/summary.json  RunSummary
 //! ```
+//!
+//! [`TrainDir`] names these files and reads them back; the final evaluations of the `lab`
+//! crate keep one such directory per design and seed, and the policies an evolution run
+//! stores are the same checkpoint directories.
 
 use std::path::{Path, PathBuf};
 
@@ -20,6 +24,69 @@ use crate::metrics::{MetricsLog, plot_curve};
 use crate::policy::Policy;
 use crate::robot::RobotSetup;
 use crate::trainer::{Flow, IterationStats, Trainer};
+
+/// A training run's directory: the names of its files and a typed reader.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct TrainDir {
+    root: PathBuf,
+}
+
+impl TrainDir {
+    /// The training run in directory `root` (nothing is read or created).
+    pub fn new(root: impl Into<PathBuf>) -> TrainDir {
+        TrainDir { root: root.into() }
+    }
+
+    /// The directory.
+    pub fn root(&self) -> &Path {
+        &self.root
+    }
+
+    /// `metrics.csv`: one row per iteration.
+    pub fn metrics(&self) -> PathBuf {
+        self.root.join("metrics.csv")
+    }
+
+    /// `curve.png`.
+    pub fn curve(&self) -> PathBuf {
+        self.root.join("curve.png")
+    }
+
+    /// `latest/`: the checkpoint after the last iteration.
+    pub fn latest(&self) -> PathBuf {
+        self.root.join("latest")
+    }
+
+    /// `best/`: the checkpoint with the best evaluation return.
+    pub fn best(&self) -> PathBuf {
+        self.root.join("best")
+    }
+
+    /// `summary.json`.
+    pub fn summary(&self) -> PathBuf {
+        self.root.join("summary.json")
+    }
+
+    /// Reads `summary.json`.
+    pub fn read_summary(&self) -> Result<RunSummary> {
+        let path = self.summary();
+        let text = std::fs::read_to_string(&path).map_err(|source| RlError::Io {
+            path: path.clone(),
+            source,
+        })?;
+        serde_json::from_str(&text).map_err(|source| RlError::Json { path, source })
+    }
+
+    /// Writes `summary.json`.
+    pub fn write_summary(&self, summary: &RunSummary) -> Result<()> {
+        let path = self.summary();
+        let text = serde_json::to_string_pretty(summary).map_err(|source| RlError::Json {
+            path: path.clone(),
+            source,
+        })?;
+        std::fs::write(&path, text).map_err(|source| RlError::Io { path, source })
+    }
+}
 
 /// Where a run starts from.
 #[derive(Debug, Clone)]
@@ -50,8 +117,8 @@ pub struct RunOptions {
 /// What a run did; also written to `OUT/summary.json`.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct RunSummary {
-    /// Task name.
-    pub task: String,
+    /// The task.
+    pub task: tasks::TaskId,
     /// Architecture.
     pub policy: PolicyKind,
     /// Environment steps taken in this run.
@@ -107,6 +174,7 @@ pub fn train_run(
         ));
     }
     let out = &options.out;
+    let dir = TrainDir::new(out);
     std::fs::create_dir_all(out).map_err(|source| RlError::Io {
         path: out.clone(),
         source,
@@ -118,7 +186,7 @@ pub fn train_run(
     };
     let kind = policy.kind();
     let mut eval_tasks = robot.tasks(options.eval_episodes.min(8))?;
-    let mut log = MetricsLog::create(out.join("metrics.csv"))?;
+    let mut log = MetricsLog::create(dir.metrics())?;
     let mut trainer = Trainer::new(policy, env, config.clone(), options.seed)?;
 
     let mut best: Option<(EvalStats, u64)> = None;
@@ -150,12 +218,12 @@ pub fn train_run(
             ckpt.meta.eval = Some(e.clone());
             ckpt.save(dir)
         };
-        save(&out.join("latest"))?;
+        save(&dir.latest())?;
         if best
             .as_ref()
             .is_none_or(|(b, _)| e.return_mean > b.return_mean)
         {
-            save(&out.join("best"))?;
+            save(&dir.best())?;
             *best = Some((e.clone(), steps));
         }
         Ok(e)
@@ -189,11 +257,11 @@ pub fn train_run(
     let (best_eval, best_step) = best.unwrap_or((final_eval.clone(), trainer.steps()));
     plot_curve(
         log.rows(),
-        &format!("{} · {} policy · seed {}", robot.task, kind, options.seed),
-        out.join("curve.png"),
+        &format!("{} · {} policy · seed {}", robot.task(), kind, options.seed),
+        dir.curve(),
     )?;
     let summary = RunSummary {
-        task: robot.task.to_string(),
+        task: robot.task(),
         policy: kind,
         steps: report.steps,
         policy_steps: policy.steps_trained(),
@@ -206,11 +274,6 @@ pub fn train_run(
         config: config.clone(),
         options: options.clone(),
     };
-    let path = out.join("summary.json");
-    let text = serde_json::to_string_pretty(&summary).map_err(|source| RlError::Json {
-        path: path.clone(),
-        source,
-    })?;
-    std::fs::write(&path, text).map_err(|source| RlError::Io { path, source })?;
+    dir.write_summary(&summary)?;
     Ok(summary)
 }

@@ -10,7 +10,7 @@ use anyhow::Context;
 use physics::Backend;
 use rl::evaluate::{EpisodeResult, EvalStats};
 use rl::{Checkpoint, RobotSetup};
-use tasks::TaskKind;
+use tasks::{BuiltinTask, TaskKind};
 
 /// Arguments of `morphogen eval`.
 #[derive(clap::Args)]
@@ -62,12 +62,18 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let dir = checkpoint_dir(&args.policy)?;
     let ckpt =
         Checkpoint::load(&dir).with_context(|| format!("loading checkpoint {}", dir.display()))?;
-    let task = args.task.unwrap_or(ckpt.meta.task);
-    if task != ckpt.meta.task {
+    let Some(trained_on) = ckpt.meta.task.kind() else {
         anyhow::bail!(
-            "the policy in {} was trained on the {} task, not {task}",
+            "the policy in {} was trained on the custom task `{}`; this command runs the built-in tasks",
             dir.display(),
             ckpt.meta.task
+        );
+    };
+    let task = args.task.unwrap_or(trained_on);
+    if task != trained_on {
+        anyhow::bail!(
+            "the policy in {} was trained on the {trained_on} task, not {task}",
+            dir.display()
         );
     }
     let xml = match &args.xml {
@@ -84,10 +90,11 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     };
     let model = mjcf::parse_file(&xml).with_context(|| format!("loading {}", xml.display()))?;
     let hash = mjcf::canonical_hash(&model);
-    let mut robot = RobotSetup::new(task, Arc::new(model), args.backend);
+    let mut factory = BuiltinTask::new(task, args.backend);
     if let Some(h) = args.horizon {
-        robot.options.horizon = h;
+        factory = factory.with_horizon(h);
     }
+    let robot = RobotSetup::new(Arc::new(factory), Arc::new(model));
     let mut tasks = robot.tasks(args.episodes.min(8))?;
     let policy = ckpt.policy_for(tasks[0].spec(), &hash)?;
     let mut episodes: Vec<EpisodeResult> = Vec::new();

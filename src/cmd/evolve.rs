@@ -25,7 +25,7 @@ pub struct Args {
 #[derive(clap::Args)]
 pub struct EvolveArgs {
     /// Task: hopper, ant, swimmer or gap (not needed with --resume).
-    pub task: Option<String>,
+    pub task: Option<tasks::TaskKind>,
     /// Variation operator: builtin (default), blind (NGE), rgs (random graph search) or llm.
     #[arg(long)]
     pub operator: Option<OperatorKind>,
@@ -161,8 +161,8 @@ fn config_from_args(args: &EvolveArgs) -> anyhow::Result<EvolutionConfig> {
         Some(p) => EvolutionConfig::from_file(p)?,
         None => EvolutionConfig::default(),
     };
-    if let Some(t) = &args.task {
-        c.task = t.clone();
+    if let Some(t) = args.task {
+        c.task = t.into();
     } else if args.config.is_none() {
         anyhow::bail!("give a TASK (hopper, ant, swimmer or gap), --config FILE, or --resume DIR");
     }
@@ -195,7 +195,7 @@ fn config_from_args(args: &EvolveArgs) -> anyhow::Result<EvolutionConfig> {
 /// Serves one worker request (the engine's subprocess evaluator starts us like this).
 fn serve_worker(config_path: &Path) -> anyhow::Result<ExitCode> {
     let config = EvolutionConfig::from_file(config_path)?;
-    let evaluator = setup::rl_evaluator(&config);
+    let evaluator = setup::rl_evaluator(&config)?;
     evolution::evaluate::worker::serve(
         &evaluator,
         std::io::stdin().lock(),
@@ -230,7 +230,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let mut engine = if let Some(dir) = &args.resume {
         let (_, stored, _) = evolution::rundir::RunDir::open(dir)
             .with_context(|| format!("opening {}", dir.display()))?;
-        let mut parts = setup::components(&stored, setup::evaluator(&stored, worker_for(dir)))?;
+        let mut parts = setup::components(&stored, setup::evaluator(&stored, worker_for(dir))?)?;
         if stored.operator == OperatorKind::Llm {
             evolution::llm_operators::install(&stored, dir, &mut parts)?;
         }
@@ -243,7 +243,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
                 config.task, config.operator, config.seed
             ))
         });
-        let mut parts = setup::components(&config, setup::evaluator(&config, worker_for(&out)))?;
+        let mut parts = setup::components(&config, setup::evaluator(&config, worker_for(&out))?)?;
         if config.operator == OperatorKind::Llm {
             evolution::llm_operators::install(&config, &out, &mut parts)?;
         }

@@ -1,8 +1,8 @@
 //! `morphogen experiment TASK`: runs each operator with the same evaluation budget, run seed,
 //! seed designs and π0, retrains each run's top designs and the seed designs from scratch,
 //! and writes `results.md` (Table-1-style comparison, improvement over the seed designs,
-//! diversity of each operator's top 5). All the work is in [`report::experiment`]; this file
-//! maps flags onto [`report::ExperimentConfig`] and wires the evolution engine's built-in
+//! diversity of each operator's top 5). All the work is in [`lab::experiment`]; this file
+//! maps flags onto [`lab::ExperimentConfig`] and wires the evolution engine's built-in
 //! components with evaluation in worker processes (this binary's `evolve --eval-worker`).
 
 use std::path::{Path, PathBuf};
@@ -14,9 +14,10 @@ use evolution::config::OperatorKind;
 use evolution::progress::Progress;
 use evolution::{EvolutionConfig, setup};
 use indicatif::{ProgressBar, ProgressStyle};
-use report::ExperimentConfig;
-use report::experiment::ExperimentProgress;
-use report::final_eval::FinalProgress;
+use lab::ExperimentConfig;
+use lab::experiment::ExperimentProgress;
+use lab::final_eval::FinalProgress;
+use tasks::TaskKind;
 
 use super::final_eval::{Bar as FinalBar, read_ppo};
 
@@ -24,7 +25,7 @@ use super::final_eval::{Bar as FinalBar, read_ppo};
 #[derive(clap::Args)]
 pub struct Args {
     /// Task: hopper, ant, swimmer or gap.
-    pub task: String,
+    pub task: TaskKind,
     /// Operators to compare, comma-separated: builtin, blind, rgs, llm.
     #[arg(long, value_delimiter = ',', default_value = "builtin,blind,rgs")]
     pub operators: Vec<OperatorKind>,
@@ -147,7 +148,7 @@ fn base_config(args: &Args) -> anyhow::Result<EvolutionConfig> {
         Some(p) => EvolutionConfig::from_file(p)?,
         None => EvolutionConfig::default(),
     };
-    c.task = args.task.clone();
+    c.task = args.task.into();
     c.seed = args.seed;
     macro_rules! set {
         ($($flag:ident => $($field:ident).+),* $(,)?) => {
@@ -171,7 +172,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         operators: args.operators.clone(),
         budget: args.budget,
         evolution,
-        final_eval: report::FinalConfig {
+        final_eval: lab::FinalConfig {
             top: args.top,
             seeds: args.seeds,
             steps: args.steps,
@@ -181,7 +182,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             ppo: args.ppo_config.as_ref().map(read_ppo).transpose()?,
             eval_episodes: args.eval_episodes,
             workers: args.workers.unwrap_or(0),
-            ..report::FinalConfig::default()
+            ..lab::FinalConfig::default()
         },
         command: Some(
             std::iter::once("morphogen".to_string())
@@ -215,7 +216,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
                 cfg_path.display().to_string(),
             ],
         ));
-        let mut parts = setup::components(config, setup::evaluator(config, worker))?;
+        let mut parts = setup::components(config, setup::evaluator(config, worker)?)?;
         if config.operator == OperatorKind::Llm {
             evolution::llm_operators::install(config, dir, &mut parts)?;
         }
@@ -244,7 +245,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         },
         trainings: FinalBar::new(args.quiet),
     };
-    let results = report::run_experiment(&args.task, &cfg, &out, &seeds_dir, &factory, &bars)?;
+    let results = lab::run_experiment(args.task, &cfg, &out, &seeds_dir, &factory, &bars)?;
     bars.evolution.bar.finish_and_clear();
     bars.trainings.0.finish_and_clear();
     for op in &results.operators {

@@ -1,19 +1,24 @@
-//! `morphogen final DIR`: retrains a run's top designs and its seed designs from scratch over
-//! several seeds (FC budget, or the FTC budget with `--full`) and writes `final.json` and
-//! `final.md` into the run directory. All the work is in [`report::final_eval`].
+//! `morphogen final RUN`: retrains a run's top designs and its seed designs from scratch over
+//! several seeds (FC budget, or the FTC budget with `--full`) and writes `final.json`,
+//! `final.md` and the training runs into the evaluation's own directory (`--out`, default
+//! `RUN-final/` beside the run). All the work is in [`lab::final_eval`].
 
 use std::path::PathBuf;
 use std::process::ExitCode;
 
 use anyhow::Context;
 use indicatif::{ProgressBar, ProgressStyle};
-use report::final_eval::{FinalConfig, FinalProgress, SeedRun};
+use lab::final_eval::FinalProgress;
+use report::finals::{FinalConfig, SeedRun};
 
 /// Arguments of `morphogen final`.
 #[derive(clap::Args)]
 pub struct Args {
     /// Run directory (made by `morphogen evolve`).
     pub dir: PathBuf,
+    /// Output directory (default: RUN-final, beside the run directory; never inside it).
+    #[arg(long, short)]
+    pub out: Option<PathBuf>,
     /// Top generated designs to retrain.
     #[arg(long, default_value_t = FinalConfig::default().top)]
     pub top: usize,
@@ -128,14 +133,18 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         workers: args.workers,
         ..FinalConfig::default()
     };
+    let out = args
+        .out
+        .clone()
+        .unwrap_or_else(|| evolution::rundir::beside(&args.dir, "final"));
     let bar = Bar::new(args.quiet);
-    let report = report::run_final(&args.dir, &cfg, &bar)?;
+    let report = lab::run_final(&args.dir, &cfg, &out, &bar)?;
     bar.0.finish_and_clear();
     println!("{}", report.markdown());
     println!(
         "wrote {}/{stem}.json and {}/{stem}.md",
-        args.dir.display(),
-        args.dir.display(),
+        out.display(),
+        out.display(),
         stem = cfg.stem()
     );
     Ok(ExitCode::SUCCESS)

@@ -1,6 +1,6 @@
-//! `morphogen report DIR`: plots (fitness, diversity, training curves), morphology pictures of
-//! the top designs, the viewer page and `report.md` for a run. All the work is in
-//! [`report::write_report`].
+//! `morphogen report RUN`: plots (fitness, diversity, training curves), morphology pictures of
+//! the top designs, the viewer page and `report.md` for a run, in the report's own directory
+//! (`RUN-report/` by default). All the work is in [`report::write_report`].
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -12,9 +12,12 @@ use report::ReportOptions;
 pub struct Args {
     /// Run directory (made by `morphogen evolve`).
     pub dir: PathBuf,
-    /// Output directory (default: DIR/report).
+    /// Output directory (default: RUN-report, beside the run directory; never inside it).
     #[arg(long, short)]
     pub out: Option<PathBuf>,
+    /// The run's final evaluation (`morphogen final --out`; default: RUN-final when it exists).
+    #[arg(long = "final", value_name = "DIR")]
+    pub finals: Option<PathBuf>,
     /// Top designs to draw.
     #[arg(long, default_value_t = 3)]
     pub top: usize,
@@ -30,6 +33,7 @@ pub struct Args {
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let mut opts = ReportOptions {
         out: args.out,
+        finals: args.finals,
         top: args.top,
         viewer: !args.no_viewer,
         ..ReportOptions::default()

@@ -11,7 +11,7 @@ use anyhow::Context;
 use indicatif::{ProgressBar, ProgressStyle};
 use physics::Backend;
 use rl::{Checkpoint, IterationStats, PolicyKind, PpoConfig, RobotSetup, RunOptions, Start};
-use tasks::TaskKind;
+use tasks::{BuiltinTask, TaskKind};
 
 /// Arguments of `morphogen train`.
 #[derive(clap::Args)]
@@ -114,10 +114,11 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     };
     let hash = mjcf::canonical_hash(&model);
     let canonical = mjcf::write(&model);
-    let mut robot = RobotSetup::new(args.task, Arc::new(model), args.backend);
+    let mut task = BuiltinTask::new(args.task, args.backend);
     if let Some(h) = args.horizon {
-        robot.options.horizon = h;
+        task = task.with_horizon(h);
     }
+    let robot = RobotSetup::new(Arc::new(task), Arc::new(model));
 
     let (start, base) = match &args.init {
         Some(dir) => {

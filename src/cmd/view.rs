@@ -12,9 +12,13 @@ use report::viewer::{ViewerInput, ViewerOptions, write_viewer};
 pub struct Args {
     /// A run directory, an MJCF file, or a trajectory JSON (from `morphogen rollout`).
     pub input: PathBuf,
-    /// Output HTML file (default: DIR/view.html for a run, else INPUT with .html).
+    /// Output HTML file (default: RUN-view.html beside a run directory, else INPUT with .html).
     #[arg(long, short)]
     pub out: Option<PathBuf>,
+    /// For a run: its final evaluation, whose policy is rolled out (default: RUN-final when it
+    /// exists).
+    #[arg(long = "final", value_name = "DIR")]
+    pub finals: Option<PathBuf>,
     /// For an MJCF file: roll it out on this task with --policy.
     #[arg(long, requires = "policy")]
     pub task: Option<tasks::TaskKind>,
@@ -35,16 +39,21 @@ pub struct Args {
 /// Runs the subcommand.
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let input = ViewerInput::detect(&args.input)?;
-    let out = args.out.clone().unwrap_or_else(|| match &input {
-        ViewerInput::Run(dir) => dir.join("view.html"),
-        ViewerInput::Xml(p) | ViewerInput::Trajectory(p) => p.with_extension("html"),
-    });
+    let out = match &input {
+        ViewerInput::Run(dir) => {
+            report::run_report::output_outside_run(dir, args.out.as_deref(), "view.html")?
+        }
+        ViewerInput::Xml(p) | ViewerInput::Trajectory(p) => {
+            args.out.clone().unwrap_or_else(|| p.with_extension("html"))
+        }
+    };
     let opts = ViewerOptions {
         task: args.task,
         policy: args.policy.clone(),
         rollout_steps: args.rollout_steps,
         max_designs: args.max_designs,
         autoplay: !args.no_autoplay,
+        finals: args.finals.clone(),
         ..ViewerOptions::default()
     };
     let page = write_viewer(&input, &opts, &out)?;

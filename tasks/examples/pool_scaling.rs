@@ -54,7 +54,10 @@ const ROUNDS: usize = 5;
 
 fn main() -> Result<(), String> {
     let args: Vec<String> = std::env::args().skip(1).collect();
-    let kind: TaskKind = args.first().map_or(Ok(TaskKind::Hopper), |s| s.parse())?;
+    let kind: TaskKind = args
+        .first()
+        .map_or(Ok(TaskKind::Hopper), |s| s.parse())
+        .map_err(|e| e.to_string())?;
     let root = concat!(env!("CARGO_MANIFEST_DIR"), "/..");
     let xml = args
         .get(1)

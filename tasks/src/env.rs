@@ -149,7 +149,7 @@ impl Setup {
         let mut graph = robot.graph.clone();
         graph.node_dim = layout.node_dim();
         let spec = EnvSpec {
-            task: kind,
+            task: kind.into(),
             graph,
             flat_dim: layout.flat_dim(robot.flat_joints.len()),
             action_dim: prepared.nu,

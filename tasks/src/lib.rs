@@ -2,9 +2,10 @@
 //! observation and action layout policies are built on, and the vectorized pool PPO samples
 //! from. Tasks wrap a [`physics::Simulator`]; nothing here reads XML text.
 //!
-//! Entry points: [`make`] builds one [`Task`] for a robot; [`VecEnv`] steps N of them in
-//! parallel. The interface is in [`spec`] ([`Task`], [`EnvSpec`], [`GraphSpec`],
-//! [`Observation`]) and [`id`] ([`TaskKind`]). Each benchmark is a small definition module
+//! Entry points: a [`TaskFactory`] builds the [`Task`] for a robot ([`BuiltinTask`] for the
+//! four benchmarks, or [`make`] directly); [`VecEnv`] steps N of them in parallel. The
+//! interface is in [`spec`] ([`Task`], [`EnvSpec`], [`GraphSpec`], [`Observation`]) and [`id`]
+//! ([`TaskKind`], [`TaskId`]). Each benchmark is a small definition module
 //! ([`hopper`], [`ant`], [`swimmer`], [`gap`]: the task's own numbers, from Transform2Act); the
 //! shared machinery is split by concern: [`robot`] (which robots a task accepts and their graph
 //! layout), [`terrain`] (the world and the gap terrain), [`observation`], [`reward`],
@@ -22,6 +23,7 @@ use physics::{Backend, SimError};
 
 pub mod ant;
 pub mod env;
+pub mod factory;
 pub mod gap;
 pub mod geometry;
 pub mod hopper;
@@ -40,7 +42,8 @@ pub mod trajectory;
 pub mod vec_env;
 
 pub use env::{LocomotionTask, Setup};
-pub use id::TaskKind;
+pub use factory::{BuiltinTask, TaskFactory};
+pub use id::{ParseTaskError, TaskId, TaskKind};
 pub use options::{HeightBounds, TaskOptions, TaskParams, WorldPhysics};
 pub use robot::RootKind;
 pub use spec::{

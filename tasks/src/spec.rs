@@ -14,7 +14,7 @@
 
 use physics::{SimError, Simulator};
 
-use crate::id::TaskKind;
+use crate::id::TaskId;
 
 /// The kinematic graph the graph observation is laid out on.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -42,7 +42,7 @@ pub const MAX_ACTUATORS_PER_NODE: usize = 3;
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct EnvSpec {
     /// The task.
-    pub task: TaskKind,
+    pub task: TaskId,
     /// Graph layout.
     pub graph: GraphSpec,
     /// Width of the flat observation.

@@ -6,7 +6,7 @@ use mjcf::Model;
 use rand::{Rng, RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
-use crate::id::TaskKind;
+use crate::id::TaskId;
 use crate::spec::{Observation, StepInfo, Task};
 use physics::{Backend, SimError, Simulator};
 
@@ -122,7 +122,7 @@ pub struct Trajectory {
     /// Always [`VERSION`].
     pub version: u32,
     /// The task.
-    pub task: TaskKind,
+    pub task: TaskId,
     /// The simulator backend.
     pub backend: Backend,
     /// Where the robot came from (a path or a label).

@@ -10,7 +10,7 @@ pub mod worker;
 
 use std::path::PathBuf;
 
-use physics::Backend;
+use tasks::TaskId;
 
 use crate::stats::RolloutStats;
 
@@ -19,10 +19,8 @@ use crate::stats::RolloutStats;
 pub struct EvalRequest {
     /// Individual id (for logs).
     pub id: u64,
-    /// Task name.
-    pub task: String,
-    /// Physics backend.
-    pub backend: Backend,
+    /// The task (an evaluator refuses a request for another task than its own).
+    pub task: TaskId,
     /// The design (canonical XML).
     pub xml: String,
     /// The policy stage 1 runs zero-shot and stage 2 fine-tunes (the parent's, or π0).
@@ -33,10 +31,8 @@ pub struct EvalRequest {
     pub stage1_threshold: f64,
     /// Fine-tuning steps of stage 2.
     pub finetune_steps: u64,
-    /// Evaluation episodes per score.
+    /// Evaluation episodes per score (each as long as the evaluator's task's horizon).
     pub episodes: usize,
-    /// Control steps per episode.
-    pub horizon: usize,
     /// Where to write the fine-tuned policy.
     pub policy_out: PathBuf,
     /// Seed of all randomness in this evaluation.
@@ -78,10 +74,8 @@ impl EvalResult {
 /// Training the base controller π0 on the seed designs.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct PretrainRequest {
-    /// Task name.
-    pub task: String,
-    /// Physics backend.
-    pub backend: Backend,
+    /// The task.
+    pub task: TaskId,
     /// Seed designs (canonical XML).
     pub seeds: Vec<String>,
     /// Training environment steps.

@@ -14,8 +14,8 @@ use crate::individual::Individual;
 /// Everything an operator may read besides its parents.
 #[derive(Debug, Clone, Copy)]
 pub struct OperatorContext<'a> {
-    /// Task name.
-    pub task: &'a str,
+    /// The task.
+    pub task: &'a tasks::TaskId,
     /// Bounds the child must stay inside.
     pub bounds: &'a DesignBounds,
     /// Generation the child is born in.

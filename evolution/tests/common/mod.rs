@@ -246,7 +246,7 @@ pub fn seeds() -> Vec<SeedDesign> {
 
 pub fn config(seed: u64, generations: u32) -> EvolutionConfig {
     let mut c = EvolutionConfig {
-        task: "vector".into(),
+        task: "vector".parse().unwrap(),
         seed,
         islands: 3,
         island_size: 4,

@@ -16,9 +16,10 @@ use serde_json::{Value, json};
 use tasks::{TaskKind, Trajectory};
 
 use crate::error::{ReportError, Result, read_to_string, write_file};
-use crate::final_eval::Origin;
-use crate::rundata::{RunData, is_run_dir};
+use crate::finals::{FinalReport, read_finals};
 use crate::scene::{Scene, body_color};
+use evolution::RunData;
+use evolution::rundir::is_run_dir;
 
 const TEMPLATE: &str = include_str!("template.html");
 const CSS: &str = include_str!("viewer.css");
@@ -86,6 +87,9 @@ pub struct ViewerOptions {
     pub policy: Option<PathBuf>,
     /// Simulator backend of recorded rollouts (default: articulated).
     pub backend: Backend,
+    /// For a run: its final-evaluation directory, whose policy trained from scratch is
+    /// rolled out when there is one (default: none = `RUN-final` when it exists).
+    pub finals: Option<PathBuf>,
 }
 
 impl Default for ViewerOptions {
@@ -99,6 +103,7 @@ impl Default for ViewerOptions {
             task: None,
             policy: None,
             backend: Backend::Articulated,
+            finals: None,
         }
     }
 }
@@ -382,19 +387,20 @@ fn individual_info(ind: &evolution::Individual) -> Vec<(String, String)> {
 }
 
 /// The checkpoint to roll out the run's best design with: the best seed of the top design's
-/// final evaluation when there is one, else the policy stored with the individual.
-fn best_policy(run: &RunData) -> Option<(PathBuf, String)> {
-    if let Some(fr) = &run.final_report
-        && let Some(top) = fr
-            .designs
-            .iter()
-            .find(|d| matches!(d.design.origin, Origin::Top { rank: 1 }))
+/// final evaluation (in `final_dir`) when there is one, else the policy stored with the
+/// individual.
+fn best_policy(run: &RunData, final_dir: Option<&Path>) -> Option<(PathBuf, String)> {
+    let finals = final_dir
+        .and_then(|d| read_finals(d).ok())
+        .unwrap_or_default();
+    if let Some(dir) = final_dir
+        && let Some(top) = finals.first().and_then(FinalReport::top_design)
         && let Some(best) = top
             .runs
             .iter()
             .max_by(|a, b| a.distance_mean.total_cmp(&b.distance_mean))
     {
-        let dir = run.dir.join(&best.dir).join("latest");
+        let dir = rl::TrainDir::new(FinalReport::seed_dir(dir, best)).latest();
         if dir.is_dir() {
             return Some((
                 dir,
@@ -413,7 +419,6 @@ fn best_policy(run: &RunData) -> Option<(PathBuf, String)> {
 }
 
 fn run_page(run: &RunData, opts: &ViewerOptions, notes: &mut Vec<String>) -> Result<RunPage> {
-    let task = run.task()?;
     let designs = run.top_any(opts.max_designs);
     if designs.is_empty() {
         return Err(ReportError::BadRun(format!(
@@ -425,10 +430,19 @@ fn run_page(run: &RunData, opts: &ViewerOptions, notes: &mut Vec<String>) -> Res
     let mut rollout = false;
     // the rollout of the best generated design first, so the page opens playing it
     let top = run.top_generated(1).into_iter().next();
+    let task = run.config.task.kind();
+    if task.is_none() && opts.rollout_steps > 0 {
+        notes.push(format!(
+            "no rollout: the run's task `{}` is not a built-in task",
+            run.config.task
+        ));
+    }
+    let final_dir = crate::run_report::finals_dir(&run.dir, opts.finals.as_deref());
     if opts.rollout_steps > 0
         && let Some(best) = top
+        && let Some(task) = task
     {
-        match best_policy(run) {
+        match best_policy(run, final_dir.as_deref()) {
             Some((policy, what)) => {
                 let model = mjcf::parse_str(&best.xml, ".", "best").map_err(|e| {
                     ReportError::Design {
@@ -504,7 +518,7 @@ fn run_page(run: &RunData, opts: &ViewerOptions, notes: &mut Vec<String>) -> Res
         })
         .collect();
     let lineage = json!({ "nodes": nodes, "best": best_id });
-    let progress = run.progress()?;
+    let progress = run.state.as_ref();
     let title = format!(
         "{} run — {} operator, seed {}",
         run.config.task, run.config.operator, run.config.seed

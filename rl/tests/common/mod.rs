@@ -10,8 +10,9 @@ use physics::Backend;
 use rl::{PpoConfig, RobotSetup};
 use tasks::TaskKind;
 
-/// The simulator backend the tests run on.
-pub const BACKEND: Backend = Backend::Rapier;
+/// The simulator backend the tests run on: the default one (`Backend::ALL[0]`), so learning,
+/// transfer and determinism are tested on the physics every tool uses.
+pub const BACKEND: Backend = Backend::Articulated;
 
 /// Path of a file in the repository's `assets/robots/`.
 pub fn asset(name: &str) -> PathBuf {
@@ -25,7 +26,7 @@ pub fn asset(name: &str) -> PathBuf {
 /// The hopper task's starting robot.
 pub fn hopper() -> RobotSetup {
     let model = mjcf::parse_file(asset("hopper.xml")).expect("assets/robots/hopper.xml loads");
-    RobotSetup::new(TaskKind::Hopper, Arc::new(model), BACKEND)
+    RobotSetup::builtin(TaskKind::Hopper, Arc::new(model), BACKEND)
 }
 
 /// A planar hopper-task robot with `n` bodies: a torso with a planar root and `legs` legs,
@@ -89,7 +90,7 @@ pub fn planar_tree_xml(n: usize, legs: usize) -> String {
 pub fn planar_tree(n: usize, legs: usize) -> RobotSetup {
     let xml = planar_tree_xml(n, legs);
     let model = mjcf::parse_str(&xml, ".", &format!("<tree {n}>")).expect("generated robot loads");
-    RobotSetup::new(TaskKind::Hopper, Arc::new(model), BACKEND)
+    RobotSetup::builtin(TaskKind::Hopper, Arc::new(model), BACKEND)
 }
 
 /// A small, fast configuration for tests that only need a few iterations.

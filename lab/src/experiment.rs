@@ -9,7 +9,9 @@
 //!                            diversity of each operator's top 5, similarity to the seeds
 //! OUT/fitness.png            best proxy fitness per generation, one line per operator
 //! OUT/training.png           training curves of each operator's best design and the best seed
-//! OUT/<operator>/            the operator's run directory (+ final.json, report/)
+//! OUT/<operator>/            the operator's run directory
+//! OUT/<operator>-final/      the final evaluation of its top designs (final.json, final/)
+//! OUT/<operator>-report/     its report (report.md, plots, view.html)
 //! OUT/seed-designs/          the seed designs' final evaluation
 //! ```
 //!
@@ -25,16 +27,18 @@ use std::time::Instant;
 use evolution::config::OperatorKind;
 use evolution::engine::Components;
 use evolution::progress::Progress;
-use evolution::{Engine, EvolutionConfig, SeedDesign};
+use evolution::{Engine, EvolutionConfig, RunData, SeedDesign};
+use physics::Backend;
+use report::diversity::{DiversitySummary, Similarity, diversity_of, similarity_to_seeds};
+use report::error::write_file;
+use report::finals::{DesignResult, FinalConfig, FinalReport};
+use report::markdown::{Table, percent_change, pm};
+use report::plots::{Axes, Series, line_plot, training_series};
+use report::{ReportOptions, write_report};
+use tasks::{BuiltinTask, TaskId, TaskKind};
 
-use crate::diversity::{DiversitySummary, Similarity, diversity_of, similarity_to_seeds};
-use crate::error::{ReportError, Result, write_file};
-use crate::final_eval::{
-    DesignResult, FinalConfig, FinalProgress, FinalReport, evaluate_designs, seed_specs, top_specs,
-};
-use crate::markdown::{Table, percent_change, pm};
-use crate::plots::{Axes, Series, line_plot, training_series};
-use crate::rundata::RunData;
+use crate::error::{LabError, Result};
+use crate::final_eval::{FinalProgress, Training, evaluate_designs, seed_specs, top_specs};
 
 /// Settings of an experiment.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -92,23 +96,21 @@ impl ExperimentConfig {
     /// Checks the values.
     pub fn validate(&self) -> Result<()> {
         if self.operators.is_empty() {
-            return Err(ReportError::Config("give at least one operator".into()));
+            return Err(LabError::Config("give at least one operator".into()));
         }
         let mut seen = std::collections::HashSet::new();
         for op in &self.operators {
             if !seen.insert(op) {
-                return Err(ReportError::Config(format!(
-                    "operator {op} is listed twice"
-                )));
+                return Err(LabError::Config(format!("operator {op} is listed twice")));
             }
         }
         if self.budget == 0 {
-            return Err(ReportError::Config(
+            return Err(LabError::Config(
                 "budget must be at least 1 evaluation".into(),
             ));
         }
         self.evolution.validate()?;
-        self.final_eval.validate()
+        Ok(self.final_eval.validate()?)
     }
 }
 
@@ -119,6 +121,10 @@ pub struct OperatorResult {
     pub operator: OperatorKind,
     /// Its run directory, relative to the experiment directory.
     pub run_dir: PathBuf,
+    /// Its final evaluation's directory, relative to the experiment directory.
+    pub final_dir: PathBuf,
+    /// Its report's directory, relative to the experiment directory (when reports are on).
+    pub report_dir: Option<PathBuf>,
     /// Generations run after the seed generation.
     pub generations: u32,
     /// Offspring evaluations spent (seed generation excluded).
@@ -155,7 +161,7 @@ impl OperatorResult {
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct ExperimentResults {
     /// The task.
-    pub task: String,
+    pub task: TaskId,
     /// The settings.
     pub config: ExperimentConfig,
     /// Per operator, in the order given.
@@ -214,6 +220,25 @@ pub fn machine() -> String {
     format!("{model}, {cores} cores available, {}", std::env::consts::OS)
 }
 
+/// The training of the experiment's final evaluations: `task` on the final evaluation's (or
+/// the evolution's) backend and PPO settings.
+fn final_training(task: TaskKind, cfg: &ExperimentConfig, base: &EvolutionConfig) -> Training {
+    let backend: Backend = cfg.final_eval.backend.unwrap_or(base.backend);
+    let mut factory = BuiltinTask::new(task, backend);
+    if let Some(h) = cfg.final_eval.horizon {
+        factory = factory.with_horizon(h);
+    }
+    Training {
+        tasks: std::sync::Arc::new(factory),
+        backend: Some(backend),
+        ppo: cfg
+            .final_eval
+            .ppo
+            .clone()
+            .unwrap_or_else(|| base.fitness.ppo.clone()),
+    }
+}
+
 /// Runs (or continues) one operator's evolution in `dir` until the budget is spent.
 #[allow(clippy::too_many_arguments)]
 fn evolve_one(
@@ -227,12 +252,12 @@ fn evolve_one(
     let started = Instant::now();
     let parts = factory(&config, dir)?;
     let mut engine = if dir.join("state.json").is_file() {
-        let (_, stored, _) = evolution::rundir::RunDir::open(dir)?;
+        let stored = evolution::RunDir::existing(dir)?.read_config()?;
         if stored.operator != config.operator
             || stored.task != config.task
             || stored.seed != config.seed
         {
-            return Err(ReportError::BadRun(format!(
+            return Err(LabError::BadRun(format!(
                 "{} holds a different run ({} / {} / seed {}); use another --out",
                 dir.display(),
                 stored.task,
@@ -251,13 +276,13 @@ fn evolve_one(
         .dir()
         .read_individuals()?
         .iter()
-        .filter(|i| i.generation == 0 && i.operator == "seed" && !i.cached)
+        .filter(|i| i.generation == 0 && i.is_seed() && !i.cached)
         .count() as u64;
     let cap = engine.config().generations;
     loop {
         let state = engine
             .state()
-            .ok_or_else(|| ReportError::BadRun("the run has no seed generation".into()))?;
+            .ok_or_else(|| LabError::BadRun("the run has no seed generation".into()))?;
         let spent = state.evaluations.saturating_sub(seed_evals);
         if spent >= cfg.budget {
             return Ok((
@@ -281,7 +306,7 @@ fn evolve_one(
 
 /// Runs the experiment on `task` into `out`.
 pub fn run_experiment(
-    task: &str,
+    task: TaskKind,
     cfg: &ExperimentConfig,
     out: &Path,
     seeds_dir: &Path,
@@ -289,13 +314,12 @@ pub fn run_experiment(
     progress: &dyn ExperimentProgress,
 ) -> Result<ExperimentResults> {
     cfg.validate()?;
-    let kind: tasks::TaskKind = task.parse().map_err(|e: String| ReportError::Config(e))?;
     let started = Instant::now();
     let seeds = evolution::setup::load_seeds(seeds_dir)?;
-    crate::error::create_dir(out)?;
-    let out = std::path::absolute(out).map_err(|e| ReportError::io(out, e))?;
+    report::error::create_dir(out)?;
+    let out = std::path::absolute(out).map_err(|e| LabError::io(out, e))?;
     let mut base = cfg.evolution.clone();
-    base.task = task.to_string();
+    base.task = task.into();
     base.seed = cfg.evolution.seed;
     base.generations = cfg.generation_cap();
     base.seeds_dir = Some(seeds_dir.to_path_buf());
@@ -306,7 +330,7 @@ pub fn run_experiment(
             ..base.clone()
         };
         factory(&c, &out.join(op.name()))
-            .map_err(|e| ReportError::Config(format!("operator {op}: {e}")))?;
+            .map_err(|e| LabError::Config(format!("operator {op}: {e}")))?;
     }
     let mut runs = Vec::new();
     let mut shared_pi0 = base.fitness.pi0.clone();
@@ -327,18 +351,11 @@ pub fn run_experiment(
     }
     // the seed designs, once
     let first = RunData::load(&runs[0].1)?;
-    let ppo = cfg
-        .final_eval
-        .ppo
-        .clone()
-        .unwrap_or_else(|| base.fitness.ppo.clone());
-    let backend = cfg.final_eval.backend.unwrap_or(base.backend);
+    let training = final_training(task, cfg, &base);
     let seed_designs = seed_specs(&first);
     progress.phase("final evaluation of the seed designs");
     let seeds_report = evaluate_designs(
-        kind,
-        backend,
-        &ppo,
+        &training,
         &seed_designs,
         &cfg.final_eval,
         &out.join("seed-designs"),
@@ -356,26 +373,25 @@ pub fn run_experiment(
         let offspring: Vec<&evolution::Individual> = run
             .individuals
             .iter()
-            .filter(|i| i.generation > 0 && i.operator != "migration")
+            .filter(|i| i.generation > 0 && !i.is_migrant_copy())
             .collect();
         if designs.is_empty() {
-            return Err(ReportError::BadRun(format!(
+            return Err(LabError::BadRun(format!(
                 "operator {op}: no generated design was accepted in {} ({} candidates); raise --budget",
                 dir.display(),
                 offspring.len()
             )));
         }
         progress.phase(&format!("final evaluation of {op}'s top designs"));
+        let final_dir = PathBuf::from(format!("{}-final", op.name()));
         let final_report = evaluate_designs(
-            kind,
-            backend,
-            &ppo,
+            &training,
             &designs,
             &FinalConfig {
                 include_seeds: false,
                 ..cfg.final_eval.clone()
             },
-            &dir,
+            &out.join(&final_dir),
             progress.final_eval(),
         )?;
         let div: Vec<(String, String)> = run
@@ -393,13 +409,23 @@ pub fn run_experiment(
             Some(b) => similarity_to_seeds(b, &seed_pairs)?,
             None => None,
         };
-        if cfg.reports {
+        let report_dir = cfg
+            .reports
+            .then(|| PathBuf::from(format!("{}-report", op.name())));
+        if let Some(r) = &report_dir {
             progress.phase(&format!("report of {op}'s run"));
-            crate::report::write_report(&dir, &crate::report::ReportOptions::default())?;
+            let opts = ReportOptions {
+                out: Some(out.join(r)),
+                finals: Some(out.join(&final_dir)),
+                ..ReportOptions::default()
+            };
+            write_report(&dir, &opts)?;
         }
         operators.push(OperatorResult {
             operator: op,
             run_dir: PathBuf::from(op.name()),
+            final_dir,
+            report_dir,
             generations,
             evaluations,
             budget_reached,
@@ -413,7 +439,7 @@ pub fn run_experiment(
         });
     }
     let results = ExperimentResults {
-        task: task.to_string(),
+        task: task.into(),
         config: cfg.clone(),
         operators,
         seeds: seeds_report,
@@ -427,7 +453,7 @@ pub fn run_experiment(
 
 fn write_outputs(results: &ExperimentResults, out: &Path) -> Result<()> {
     let json = serde_json::to_string_pretty(results)
-        .map_err(|e| ReportError::Config(format!("serialising the results: {e}")))?;
+        .map_err(|e| LabError::Config(format!("serialising the results: {e}")))?;
     write_file(&out.join("experiment.json"), json)?;
     // best proxy fitness per generation, per operator (max over islands)
     let mut series = Vec::new();
@@ -467,7 +493,7 @@ fn write_outputs(results: &ExperimentResults, out: &Path) -> Result<()> {
                 format!("{} {}", op.operator, best.design.label),
                 best.runs
                     .iter()
-                    .map(|r| out.join(&op.run_dir).join(&r.dir).join("metrics.csv"))
+                    .map(|r| out.join(&op.final_dir).join(&r.dir).join("metrics.csv"))
                     .collect(),
             ));
         }
@@ -494,7 +520,10 @@ fn write_outputs(results: &ExperimentResults, out: &Path) -> Result<()> {
         },
         &training_series(&curves)?,
     )?;
-    write_file(&out.join("results.md"), results_markdown(results))
+    Ok(write_file(
+        &out.join("results.md"),
+        results_markdown(results),
+    )?)
 }
 
 /// The whole `results.md`.
@@ -703,10 +732,7 @@ pub fn results_markdown(r: &ExperimentResults) -> String {
             op.rejected.to_string(),
             format!("{:.0}", op.evolve_seconds),
             format!("{:.0}", op.final_report.seconds),
-            format!(
-                "[{d}/]({d}/) · [report]({d}/report/report.md) · [viewer]({d}/report/view.html)",
-                d = op.run_dir.display()
-            ),
+            run_links(op),
         ]);
     }
     s.push_str(&t.render());
@@ -715,6 +741,22 @@ pub fn results_markdown(r: &ExperimentResults) -> String {
          ![best proxy fitness per generation](fitness.png)\n\n![training curves](training.png)\n",
         r.seeds.seconds
     ));
+    s
+}
+
+/// Links to an operator's run directory, final evaluation, report and viewer.
+fn run_links(op: &OperatorResult) -> String {
+    let mut s = format!(
+        "[{d}/]({d}/) · [final]({f}/final.md)",
+        d = op.run_dir.display(),
+        f = op.final_dir.display()
+    );
+    if let Some(r) = &op.report_dir {
+        s.push_str(&format!(
+            " · [report]({r}/report.md) · [viewer]({r}/view.html)",
+            r = r.display()
+        ));
+    }
     s
 }
 
@@ -728,11 +770,8 @@ fn superscript(n: usize) -> String {
 
 /// What the return column contains for `task`: whether the task pays an alive bonus (its
 /// default definition; `docs/tasks.md`).
-fn return_note(task: &str) -> String {
-    let bonus = task
-        .parse::<tasks::TaskKind>()
-        .map(|k| tasks::definition(k).alive_bonus)
-        .ok();
+fn return_note(task: &TaskId) -> String {
+    let bonus = task.kind().map(|k| tasks::definition(k).alive_bonus);
     match bonus {
         Some(b) if b > 0.0 => format!(
             "The return includes the task's alive bonus ({b} per control step), so a design \
@@ -787,9 +826,9 @@ mod tests {
 
     #[test]
     fn return_note_says_which_tasks_pay_an_alive_bonus() {
-        assert!(return_note("hopper").contains("alive bonus (1 per control step)"));
-        assert!(return_note("gap").contains("alive bonus (0.1 per control step)"));
-        assert!(return_note("ant").contains("no alive bonus"));
-        assert!(return_note("swimmer").contains("no alive bonus"));
+        assert!(return_note(&TaskKind::Hopper.into()).contains("alive bonus (1 per control step)"));
+        assert!(return_note(&TaskKind::Gap.into()).contains("alive bonus (0.1 per control step)"));
+        assert!(return_note(&TaskKind::Ant.into()).contains("no alive bonus"));
+        assert!(return_note(&TaskKind::Swimmer.into()).contains("no alive bonus"));
     }
 }

@@ -1,34 +1,39 @@
-//! `morphogen report DIR`: plots, morphology pictures, a viewer page and `report.md` for a run.
+//! `morphogen report RUN`: plots, morphology pictures, a viewer page and `report.md` for a run,
+//! written into the report's own directory (`RUN-report/` by default, never inside the run):
 //!
 //! ```text
-//! DIR/report/report.md        the report (tables, links to everything below)
-//! DIR/report/fitness.png      best (solid) and mean (dashed) proxy fitness per generation per island
-//! DIR/report/diversity.png    mean pairwise structural distance per generation per island
-//! DIR/report/training.png     training curves of the final evaluation (when final.json exists)
-//! DIR/report/design_*.png     side and top views of the top designs and the best seed design
-//! DIR/report/view.html        the interactive viewer (`morphogen view DIR`)
+//! OUT/report.md        the report (tables, links to everything below)
+//! OUT/fitness.png      best (solid) and mean (dashed) proxy fitness per generation per island
+//! OUT/diversity.png    mean pairwise structural distance per generation per island
+//! OUT/training_fc.png  training curves of the final evaluation (when one exists, `RUN-final/`)
+//! OUT/design_*.png     side and top views of the top designs and the best seed design
+//! OUT/view.html        the interactive viewer (`morphogen view RUN`)
 //! ```
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
-use evolution::Individual;
+use evolution::rundir::{beside, seed_name};
+use evolution::{Individual, RunData};
 
 use crate::diversity::{diversity_of, similarity_to_seeds};
 use crate::error::{ReportError, Result, write_file};
-use crate::final_eval::FinalReport;
+use crate::finals::{FinalReport, read_finals};
 use crate::markdown::{Table, percent_change, pm};
 use crate::picture::{describe, draw_design};
 use crate::plots::{Axes, diversity_series, fitness_series, line_plot, training_series};
-use crate::rundata::{RunData, seed_name};
 use crate::scene::Scene;
 use crate::viewer::{ViewerInput, ViewerOptions, write_viewer};
 
 /// Settings of a report.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ReportOptions {
-    /// Output directory (default: none = `DIR/report`).
+    /// Output directory (default: none = `RUN-report`, beside the run directory; it must not
+    /// be inside the run directory).
     pub out: Option<PathBuf>,
+    /// The run's final-evaluation directory (`morphogen final --out`) (default: none =
+    /// `RUN-final` when it exists).
+    pub finals: Option<PathBuf>,
     /// Top generated designs to draw and tabulate (default: 3).
     pub top: usize,
     /// Designs whose pairwise diversity is reported (default: 5, as in the paper's Table 4).
@@ -43,6 +48,7 @@ impl Default for ReportOptions {
     fn default() -> Self {
         ReportOptions {
             out: None,
+            finals: None,
             top: 3,
             diversity_top: 5,
             viewer: true,
@@ -101,7 +107,7 @@ fn edits_table(run: &RunData) -> String {
     for ind in run
         .individuals
         .iter()
-        .filter(|i| i.generation > 0 && i.operator != "migration")
+        .filter(|i| i.generation > 0 && !i.is_migrant_copy())
     {
         let e = by.entry(ind.operator.clone()).or_default();
         e.0 += 1;
@@ -158,7 +164,7 @@ fn rejections_table(run: &RunData) -> String {
 
 fn final_section(
     fr: &FinalReport,
-    run_dir: &Path,
+    final_dir: &Path,
     out: &Path,
     files: &mut Vec<PathBuf>,
 ) -> Result<String> {
@@ -170,12 +176,7 @@ fn final_section(
         fr.config.policy,
         fr.markdown_table()
     );
-    if let (Some(top), Some(seed)) = (
-        fr.designs
-            .iter()
-            .find(|d| matches!(d.design.origin, crate::final_eval::Origin::Top { rank: 1 })),
-        fr.best_seed(),
-    ) {
+    if let (Some(top), Some(seed)) = (fr.top_design(), fr.best_seed()) {
         s.push_str(&format!(
             "Best design `{}` vs the best seed design `{}` (by distance): distance {} ({} vs {} m), return {}.\n\n",
             top.design.label,
@@ -194,7 +195,7 @@ fn final_section(
                 d.design.label.clone(),
                 d.runs
                     .iter()
-                    .map(|r| run_dir.join(&r.dir).join("metrics.csv"))
+                    .map(|r| FinalReport::seed_dir(final_dir, r).join("metrics.csv"))
                     .filter(|p| p.is_file())
                     .collect::<Vec<_>>(),
             )
@@ -222,10 +223,36 @@ fn final_section(
     Ok(s)
 }
 
+/// Where a tool that renders the run in `run` writes: `out`, or `default` beside the run.
+/// A place inside the run directory is an error: a run directory is only written by its run.
+pub fn output_outside_run(run: &Path, out: Option<&Path>, default: &str) -> Result<PathBuf> {
+    let out = out.map_or_else(|| beside(run, default), Path::to_path_buf);
+    let abs = |p: &Path| std::path::absolute(p).unwrap_or_else(|_| p.to_path_buf());
+    if abs(&out).starts_with(abs(run)) {
+        return Err(ReportError::Config(format!(
+            "{} is inside the run directory {}; reports never write into a run (the default \
+             is {})",
+            out.display(),
+            run.display(),
+            beside(run, default).display()
+        )));
+    }
+    Ok(out)
+}
+
+/// The final-evaluation directory of the run in `run`: `given`, or `RUN-final` when it exists.
+pub fn finals_dir(run: &Path, given: Option<&Path>) -> Option<PathBuf> {
+    given.map(Path::to_path_buf).or_else(|| {
+        let d = beside(run, "final");
+        d.is_dir().then_some(d)
+    })
+}
+
 /// Writes the report of the run in `run_dir`.
 pub fn write_report(run_dir: &Path, opts: &ReportOptions) -> Result<ReportSummary> {
     let run = RunData::load(run_dir)?;
-    let out = opts.out.clone().unwrap_or_else(|| run_dir.join("report"));
+    let out = output_outside_run(run_dir, opts.out.as_deref(), "report")?;
+    let final_dir = finals_dir(run_dir, opts.finals.as_deref());
     crate::error::create_dir(&out)?;
     let mut files = Vec::new();
     let mut md = format!(
@@ -233,7 +260,7 @@ pub fn write_report(run_dir: &Path, opts: &ReportOptions) -> Result<ReportSummar
         run.config.task, run.config.operator, run.config.seed
     );
     let accepted = run.individuals.iter().filter(|i| i.accepted()).count();
-    let progress = run.progress()?;
+    let progress = run.state.as_ref();
     let cpu: f64 = run.individuals.iter().map(|i| i.seconds).sum();
     md.push_str(&format!(
         "Run directory `{}`. {} islands × {} individuals, {} offspring per island per generation, \
@@ -338,23 +365,21 @@ pub fn write_report(run_dir: &Path, opts: &ReportOptions) -> Result<ReportSummar
     }
 
     // final evaluations
-    let mut finals = Vec::new();
-    if let Some(fr) = &run.final_report {
-        finals.push(fr.clone());
-    }
-    let ftc = run_dir.join("final_ftc.json");
-    if ftc.is_file() {
-        let text = crate::error::read_to_string(&ftc)?;
-        finals.push(
-            serde_json::from_str(&text).map_err(|e| ReportError::format(&ftc, e.to_string()))?,
-        );
-    }
     md.push_str("## Final evaluation (retrained from scratch)\n\n");
-    if finals.is_empty() {
-        md.push_str("Not run yet: `morphogen final DIR` retrains the top designs and the seed designs over several seeds.\n\n");
-    }
-    for fr in &finals {
-        md.push_str(&final_section(fr, run_dir, &out, &mut files)?);
+    match &final_dir {
+        None => md.push_str(
+            "Not run yet: `morphogen final RUN` retrains the top designs and the seed designs \
+             over several seeds (into `RUN-final/`).\n\n",
+        ),
+        Some(dir) => {
+            let finals = read_finals(dir)?;
+            if finals.is_empty() {
+                md.push_str(&format!("No final evaluation in `{}`.\n\n", dir.display()));
+            }
+            for fr in &finals {
+                md.push_str(&final_section(fr, dir, &out, &mut files)?);
+            }
+        }
     }
 
     // diversity (Table 4) and novelty (Table 3)
@@ -397,9 +422,13 @@ pub fn write_report(run_dir: &Path, opts: &ReportOptions) -> Result<ReportSummar
 
     if opts.viewer {
         let path = out.join("view.html");
+        let viewer_options = ViewerOptions {
+            finals: final_dir.clone(),
+            ..opts.viewer_options.clone()
+        };
         let page = write_viewer(
             &ViewerInput::Run(run_dir.to_path_buf()),
-            &opts.viewer_options,
+            &viewer_options,
             &path,
         )?;
         files.push(path);

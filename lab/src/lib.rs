@@ -1,0 +1,20 @@
+//! Orchestration over the evolution engine: the experiments that produce the paper's evidence
+//! (§5 and Appendices D–E). Everything here writes into its own output directory, never into a
+//! run directory it reads; the `report` crate renders the results.
+//!
+//! * [`final_eval`]: retrain a run's top designs and its seed designs from scratch over
+//!   several seeds (FC / FTC budgets) → `final.json`, `final.md` (Table 1) in `RUN-final/`;
+//! * [`experiment`]: run several operators under one evaluation budget and seed, then the
+//!   final evaluation of each → `results.md` (Table 1 by operator, improvement over the seed
+//!   designs, Table 3 similarity, Table 4 diversity).
+
+#![warn(missing_docs)]
+
+pub mod error;
+pub mod experiment;
+pub mod final_eval;
+
+pub use error::{LabError, Result};
+pub use experiment::{ExperimentConfig, run_experiment};
+pub use final_eval::{FinalProgress, Training, evaluate_designs, run_final};
+pub use report::finals::{FinalConfig, FinalReport};

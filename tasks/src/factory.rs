@@ -1,0 +1,85 @@
+//! [`TaskFactory`]: the one way everything above this crate builds tasks for a robot —
+//! training (`rl`), validation and fitness evaluation (`evolution`), final evaluations and the
+//! command line. [`BuiltinTask`] gives the four benchmarks; a program with its own task
+//! implements the trait and hands it to the same places.
+
+use std::sync::Arc;
+
+use mjcf::Model;
+use physics::Backend;
+
+use crate::TaskError;
+use crate::id::{TaskId, TaskKind};
+use crate::options::TaskOptions;
+use crate::spec::Task;
+use crate::vec_env::{VecEnv, VecEnvOptions};
+
+/// Builds the task for a robot.
+pub trait TaskFactory: Send + Sync {
+    /// The task's id (as in configs, checkpoints and run directories).
+    fn id(&self) -> TaskId;
+
+    /// The built-in benchmark whose robot rules this task follows (root joint, motion plane),
+    /// when it follows one: evolution takes design bounds and edit planes from it. Default:
+    /// the id's benchmark.
+    fn family(&self) -> Option<TaskKind> {
+        self.id().kind()
+    }
+
+    /// A fresh task for the robot in `model` (call [`Task::reset`] before the first step).
+    /// A robot the task cannot run is an error that says why.
+    fn make(&self, model: Arc<Model>) -> Result<Box<dyn Task>, TaskError>;
+
+    /// A pool of `options.n_envs` tasks for `model`, all reset. The default builds them one by
+    /// one with [`TaskFactory::make`]; a factory may share work between them.
+    fn pool(&self, model: Arc<Model>, options: &VecEnvOptions) -> Result<VecEnv, TaskError> {
+        let tasks = (0..options.n_envs)
+            .map(|_| self.make(Arc::clone(&model)))
+            .collect::<Result<Vec<_>, _>>()?;
+        VecEnv::from_tasks(tasks, options.seed)
+    }
+}
+
+/// One of the four paper benchmarks on a backend, with its options.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BuiltinTask {
+    /// Which benchmark.
+    pub kind: TaskKind,
+    /// Simulator backend.
+    pub backend: Backend,
+    /// Task options (horizon, frame skip, ...) (default: `TaskOptions::default()`).
+    pub options: TaskOptions,
+}
+
+impl BuiltinTask {
+    /// Benchmark `kind` on `backend` with the default options.
+    pub fn new(kind: TaskKind, backend: Backend) -> BuiltinTask {
+        BuiltinTask {
+            kind,
+            backend,
+            options: TaskOptions::default(),
+        }
+    }
+
+    /// The same with episodes of `horizon` control steps.
+    #[must_use]
+    pub fn with_horizon(mut self, horizon: usize) -> BuiltinTask {
+        self.options.horizon = horizon;
+        self
+    }
+}
+
+impl TaskFactory for BuiltinTask {
+    fn id(&self) -> TaskId {
+        TaskId::Builtin(self.kind)
+    }
+
+    fn make(&self, model: Arc<Model>) -> Result<Box<dyn Task>, TaskError> {
+        crate::make(self.kind, model, self.backend, &self.options)
+    }
+
+    /// Shares the prepared world between the environments.
+    fn pool(&self, model: Arc<Model>, options: &VecEnvOptions) -> Result<VecEnv, TaskError> {
+        VecEnv::new(self.kind, model, self.backend, &self.options, options)
+    }
+}
