@@ -2,7 +2,7 @@
 //!
 //! [`replay_mujoco`] evaluates the policy's mean actions for K episodes on our backend, then
 //! for the same K episodes (the same reset seeds, so the same initial states) on a task whose
-//! simulator is MuJoCo itself ([`physics::tasks::make_in_mujoco`]): our task code builds every
+//! simulator is MuJoCo itself ([`tasks::TaskFactory::make_in_mujoco`]): our task code builds every
 //! observation and decides termination from MuJoCo's state, and MuJoCo's driver sums the
 //! reward and the distance from MuJoCo's own kinematics.
 
@@ -80,12 +80,9 @@ pub fn replay_mujoco(
     let mut tasks = robot.tasks(episodes.min(8))?;
     let ours = evaluate(policy, &mut tasks, episodes, seed)?;
 
-    let (task, driver) = physics::tasks::make_in_mujoco(
-        robot.task,
-        Arc::clone(&robot.model),
-        &robot.options,
-        python,
-    )?;
+    let (task, driver) = robot
+        .tasks
+        .make_in_mujoco(Arc::clone(&robot.model), python)?;
     let mut mj_tasks = vec![task];
     let on_mujoco = evaluate(policy, &mut mj_tasks, episodes, seed)?;
     drop(mj_tasks);

@@ -7,9 +7,10 @@ use std::process::ExitCode;
 use std::sync::Arc;
 
 use anyhow::Context;
-use physics::{Backend, TaskKind};
+use physics::Backend;
 use rl::evaluate::{EpisodeResult, EvalStats};
 use rl::{Checkpoint, RobotSetup};
+use tasks::{BuiltinTask, TaskKind};
 
 /// The trained policy and the robot to run it on (`eval`, `replay-mujoco`).
 #[derive(clap::Args)]
@@ -85,12 +86,18 @@ pub fn load(args: &PolicyArgs) -> anyhow::Result<Loaded> {
     let dir = checkpoint_dir(&args.policy)?;
     let ckpt =
         Checkpoint::load(&dir).with_context(|| format!("loading checkpoint {}", dir.display()))?;
-    let task = task.unwrap_or(ckpt.meta.task);
-    if task != ckpt.meta.task {
+    let Some(trained_on) = ckpt.meta.task.kind() else {
         anyhow::bail!(
-            "the policy in {} was trained on the {} task, not {task}",
+            "the policy in {} was trained on the custom task `{}`; this command runs the built-in tasks",
             dir.display(),
             ckpt.meta.task
+        );
+    };
+    let task = args.task.unwrap_or(trained_on);
+    if task != trained_on {
+        anyhow::bail!(
+            "the policy in {} was trained on the {trained_on} task, not {task}",
+            dir.display()
         );
     }
     let xml = match xml {
@@ -131,10 +138,11 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         loaded.hash,
     );
     let model = loaded.model;
-    let mut robot = RobotSetup::new(task, Arc::new(model), args.backend);
+    let mut factory = BuiltinTask::new(task, args.backend);
     if let Some(h) = args.horizon {
-        robot.options.horizon = h;
+        factory = factory.with_horizon(h);
     }
+    let robot = RobotSetup::new(Arc::new(factory), Arc::new(model));
     let mut tasks = robot.tasks(args.episodes.min(8))?;
     let policy = ckpt.policy_for(tasks[0].spec(), &hash)?;
     let mut episodes: Vec<EpisodeResult> = Vec::new();

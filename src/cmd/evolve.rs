@@ -32,7 +32,7 @@ impl Args {
 #[derive(clap::Args)]
 pub struct EvolveArgs {
     /// Task: hopper, ant, swimmer or gap (not needed with --resume).
-    pub task: Option<String>,
+    pub task: Option<tasks::TaskKind>,
     /// Variation operator: builtin (default), blind (NGE), rgs (random graph search) or llm.
     #[arg(long)]
     pub operator: Option<OperatorKind>,
@@ -175,8 +175,8 @@ fn config_from_args(args: &EvolveArgs) -> anyhow::Result<EvolutionConfig> {
         Some(p) => EvolutionConfig::from_file(p)?,
         None => EvolutionConfig::default(),
     };
-    if let Some(t) = &args.task {
-        c.task = t.clone();
+    if let Some(t) = args.task {
+        c.task = t.into();
     } else if args.config.is_none() {
         anyhow::bail!("give a TASK (hopper, ant, swimmer or gap), --config FILE, or --resume DIR");
     }
@@ -209,7 +209,7 @@ fn config_from_args(args: &EvolveArgs) -> anyhow::Result<EvolutionConfig> {
 /// Serves one worker request (the engine's subprocess evaluator starts us like this).
 fn serve_worker(config_path: &Path) -> anyhow::Result<ExitCode> {
     let config = EvolutionConfig::from_file(config_path)?;
-    let evaluator = setup::rl_evaluator(&config);
+    let evaluator = setup::rl_evaluator(&config)?;
     evolution::evaluate::worker::serve(
         &evaluator,
         std::io::stdin().lock(),
@@ -253,7 +253,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let mut engine = if let Some(dir) = &args.resume {
         let (_, stored, _) = evolution::rundir::RunDir::open(dir)
             .with_context(|| format!("opening {}", dir.display()))?;
-        let mut parts = setup::components(&stored, setup::evaluator(&stored, worker_for(dir)))?;
+        let mut parts = setup::components(&stored, setup::evaluator(&stored, worker_for(dir))?)?;
         if stored.operator == OperatorKind::Llm {
             evolution::llm_operators::install(&stored, dir, &mut parts)?;
         }
@@ -266,7 +266,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
                 config.task, config.operator, config.seed
             ))
         });
-        let mut parts = setup::components(&config, setup::evaluator(&config, worker_for(&out)))?;
+        let mut parts = setup::components(&config, setup::evaluator(&config, worker_for(&out))?)?;
         if config.operator == OperatorKind::Llm {
             evolution::llm_operators::install(&config, &out, &mut parts)?;
         }
@@ -366,12 +366,8 @@ fn verify_in_mujoco(
         .with_context(|| format!("loading the best design's policy {}", ckpt_dir.display()))?;
     let model = evolution::codec::parse(&best.xml)
         .map_err(|e| anyhow::anyhow!("the best design does not parse: {e}"))?;
-    let task: physics::TaskKind = config
-        .task
-        .parse()
-        .map_err(|e| anyhow::anyhow!("task {}: {e}", config.task))?;
-    let mut robot = rl::RobotSetup::new(task, std::sync::Arc::new(model), config.backend);
-    robot.options.horizon = config.fitness.horizon;
+    let factory = evolution::setup::task_factory(config)?;
+    let robot = rl::RobotSetup::new(factory, std::sync::Arc::new(model));
     let spec = robot.tasks(1)?.remove(0).spec().clone();
     let policy = ckpt.policy_for(&spec, &best.xml_hash)?;
     let replay = rl::mujoco::replay_mujoco(&policy, &robot, episodes, config.seed, python)

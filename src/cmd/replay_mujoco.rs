@@ -81,10 +81,11 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         hash,
         ..
     } = load(&args.target)?;
-    let mut robot = RobotSetup::new(task, Arc::new(model), args.backend);
+    let mut factory = tasks::BuiltinTask::new(task, args.backend);
     if let Some(h) = args.horizon {
-        robot.options.horizon = h;
+        factory = factory.with_horizon(h);
     }
+    let robot = RobotSetup::new(Arc::new(factory), Arc::new(model));
     let spec = robot.tasks(1)?.remove(0).spec().clone();
     let policy = ckpt.policy_for(&spec, &hash)?;
     let r = replay_mujoco(&policy, &robot, args.episodes, args.seed, &python)?;

@@ -246,7 +246,7 @@ pub fn seeds() -> Vec<SeedDesign> {
 
 pub fn config(seed: u64, generations: u32) -> EvolutionConfig {
     let mut c = EvolutionConfig {
-        task: "vector".into(),
+        task: "vector".parse().unwrap(),
         seed,
         islands: 3,
         island_size: 4,
@@ -271,15 +271,13 @@ pub fn temp_dir(name: &str) -> PathBuf {
 pub fn scripted_request(id: u64) -> EvalRequest {
     EvalRequest {
         id,
-        task: "hopper".into(),
-        backend: physics::Backend::Articulated,
+        task: tasks::TaskKind::Hopper.into(),
         xml: "<mujoco/>".into(),
         parent_policy: None,
         parent_fitness: None,
         stage1_threshold: 0.3,
         finetune_steps: 10,
         episodes: 1,
-        horizon: 10,
         policy_out: PathBuf::from("/nonexistent/p"),
         seed: 1,
     }
