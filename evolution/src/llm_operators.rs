@@ -251,8 +251,12 @@ pub fn install(
     }
     .map_err(|e| err(&e))?;
     let op = Arc::new(
-        llm::LlmOperator::new(Arc::clone(&client), Arc::new(prompts), config.task.to_string())
-            .with_design_bounds(crate::setup::bounds(config).describe()),
+        llm::LlmOperator::new(
+            Arc::clone(&client),
+            Arc::new(prompts),
+            config.task.to_string(),
+        )
+        .with_design_bounds(crate::setup::bounds(config).describe()),
     );
     let variation = Arc::new(LlmVariation {
         op: Arc::clone(&op),

@@ -133,7 +133,10 @@ fn an_invalid_answer_is_repaired_and_the_child_is_canonical() {
         "the parent's XML is in the prompt"
     );
     // The system message states the bounds the validator enforces.
-    for line in DesignBounds::for_task(&tasks::TaskKind::Hopper.into()).describe().lines() {
+    for line in DesignBounds::for_task(&tasks::TaskKind::Hopper.into())
+        .describe()
+        .lines()
+    {
         let escaped = serde_json::to_string(line).unwrap();
         assert!(
             bodies[0].contains(escaped.trim_matches('"')),
@@ -209,7 +212,7 @@ fn the_preflight_prompt_is_a_crossover_of_k_copies_of_the_largest_seed() {
     let (xml, _) = hopper();
     let cfg = config("http://127.0.0.1:9/v1");
     let dir = run_dir("largest");
-    let mut parts = setup::components(&cfg, setup::evaluator(&cfg, None)).unwrap();
+    let mut parts = setup::components(&cfg, setup::evaluator(&cfg, None).unwrap()).unwrap();
     let handle = llm_operators::install(&cfg, &dir, &mut parts).unwrap();
     let prompt = handle.largest_prompt(&["<mujoco model=\"small\"/>".to_string(), xml.clone()], 4);
     assert_eq!(prompt.len(), 2);

@@ -82,7 +82,7 @@ pub struct Loaded {
 /// checks `args.task` against it and loads the robot (`args.xml`, else the `robot.xml` it was
 /// trained on).
 pub fn load(args: &PolicyArgs) -> anyhow::Result<Loaded> {
-    let (task, xml) = (args.task, args.xml.as_deref());
+    let xml = args.xml.as_deref();
     let dir = checkpoint_dir(&args.policy)?;
     let ckpt =
         Checkpoint::load(&dir).with_context(|| format!("loading checkpoint {}", dir.display()))?;
