@@ -26,7 +26,7 @@ use crate::progress::Progress;
 use crate::rng::{Purpose, derive_seed, stream};
 use crate::rundir::{GenerationRow, RunDir, RunState, STATE_VERSION};
 use crate::sampling::sample_pool;
-use crate::validate::Validator;
+use crate::validate::{Validated, Validator};
 
 /// Structural distance between two individuals (normalised tree edit distance for MJCF).
 pub trait Distance: Send + Sync {
@@ -87,6 +87,14 @@ pub struct Engine {
     dir: RunDir,
     parts: Components,
     state: Option<RunState>,
+}
+
+/// One child to make: its island, its slot on the island and its parents (one for a
+/// mutation, two for a crossover).
+struct Plan {
+    island: usize,
+    slot: usize,
+    parents: Vec<Individual>,
 }
 
 /// A candidate between creation and evaluation.
@@ -201,65 +209,15 @@ impl Engine {
         if self.state.is_some() {
             return Ok(()); // resume never re-adds seeds
         }
-        let m = self.config.islands;
-        let mut valid = Vec::new();
-        let mut rejected_seeds = Vec::new();
-        for s in seeds {
-            match self.parts.validator.validate(&s.xml) {
-                Ok(v) => valid.push((s, v)),
-                Err(reason) => rejected_seeds.push(format!("{}: {reason}", s.name)),
-            }
-        }
-        if valid.is_empty() {
-            return Err(EvolutionError::Seeds(if seeds.is_empty() {
-                "no seed designs given".into()
-            } else {
-                format!("no seed design is valid: {}", rejected_seeds.join("; "))
-            }));
-        }
+        let valid = self.validate_seeds(seeds)?;
         progress.phase("base controller π0");
-        let pi0_rel = self.dir.policy_rel("pi0.ckpt");
-        let pi0 = match &self.config.fitness.pi0 {
-            Some(p) => p.clone(),
-            None => {
-                let req = PretrainRequest {
-                    task: self.config.task.clone(),
-                    seeds: valid.iter().map(|(_, v)| v.xml.clone()).collect(),
-                    steps: self.config.fitness.pretrain_steps,
-                    seed: derive_seed(self.config.seed, Purpose::Pretrain, &[]),
-                    out: self.dir.abs(&pi0_rel),
-                };
-                self.parts
-                    .evaluator
-                    .pretrain(&req)
-                    .map_err(EvolutionError::Pretrain)?;
-                pi0_rel
-            }
-        };
-        // spread: slot k takes seed k mod s and island k mod m, for max(m, s) slots
-        let slots = m.max(valid.len());
-        let mut next_id: IndividualId = 0;
-        let mut cands = Vec::new();
-        for k in 0..slots {
-            let (s, v) = &valid[k % valid.len()];
-            let ind = Individual {
-                xml: v.xml.clone(),
-                xml_hash: v.hash.clone(),
-                tree: v.tree.clone(),
-                change: Some(format!("seed design {}", s.name)),
-                ..Individual::new(next_id, 0, k % m, vec![], "seed")
-            };
-            next_id += 1;
-            cands.push(Candidate {
-                ind,
-                parent_policy: Some(pi0.clone()),
-                parent_fitness: None,
-            });
-        }
+        let pi0 = self.base_controller(&valid)?;
+        let mut cands = self.spread_seeds(&valid, &pi0);
+        let m = self.config.islands;
         let mut state = RunState {
             version: STATE_VERSION,
             generation: 0,
-            next_id,
+            next_id: cands.len() as IndividualId,
             population: Population::new(m, self.config.island_size),
             pi0: Some(pi0),
             cache: Default::default(),
@@ -275,6 +233,77 @@ impl Engine {
         self.finish_generation(state, 0, done, progress)
     }
 
+    /// The seed designs that pass validation (an error when none does).
+    fn validate_seeds<'s>(
+        &self,
+        seeds: &'s [SeedDesign],
+    ) -> Result<Vec<(&'s SeedDesign, Validated)>> {
+        let mut valid = Vec::new();
+        let mut rejected_seeds = Vec::new();
+        for s in seeds {
+            match self.parts.validator.validate(&s.xml) {
+                Ok(v) => valid.push((s, v)),
+                Err(reason) => rejected_seeds.push(format!("{}: {reason}", s.name)),
+            }
+        }
+        if valid.is_empty() {
+            return Err(EvolutionError::Seeds(if seeds.is_empty() {
+                "no seed designs given".into()
+            } else {
+                format!("no seed design is valid: {}", rejected_seeds.join("; "))
+            }));
+        }
+        Ok(valid)
+    }
+
+    /// π0: the configured checkpoint, or one pretrained on the valid seeds (run-relative).
+    fn base_controller(&self, valid: &[(&SeedDesign, Validated)]) -> Result<PathBuf> {
+        if let Some(p) = &self.config.fitness.pi0 {
+            return Ok(p.clone());
+        }
+        let pi0_rel = self.dir.policy_rel("pi0.ckpt");
+        let req = PretrainRequest {
+            task: self.config.task.clone(),
+            seeds: valid.iter().map(|(_, v)| v.xml.clone()).collect(),
+            steps: self.config.fitness.pretrain_steps,
+            seed: derive_seed(self.config.seed, Purpose::Pretrain, &[]),
+            out: self.dir.abs(&pi0_rel),
+        };
+        self.parts
+            .evaluator
+            .pretrain(&req)
+            .map_err(EvolutionError::Pretrain)?;
+        Ok(pi0_rel)
+    }
+
+    /// Spreads the seeds over the islands: slot k takes seed k mod s and island k mod m, for
+    /// max(m, s) slots; ids are the slot numbers.
+    fn spread_seeds(
+        &self,
+        valid: &[(&SeedDesign, Validated)],
+        pi0: &std::path::Path,
+    ) -> Vec<Candidate> {
+        let m = self.config.islands;
+        let slots = m.max(valid.len());
+        (0..slots)
+            .map(|k| {
+                let (s, v) = &valid[k % valid.len()];
+                let ind = Individual {
+                    xml: v.xml.clone(),
+                    xml_hash: v.hash.clone(),
+                    tree: v.tree.clone(),
+                    change: Some(format!("seed design {}", s.name)),
+                    ..Individual::new(k as IndividualId, 0, k % m, vec![], "seed")
+                };
+                Candidate {
+                    ind,
+                    parent_policy: Some(pi0.to_path_buf()),
+                    parent_fitness: None,
+                }
+            })
+            .collect()
+    }
+
     /// Evaluates candidates that passed validation and dedupe (those without a rejection),
     /// using the cache; fills in scores, policy, stats and critique.
     fn evaluate_candidates(
@@ -283,7 +312,44 @@ impl Engine {
         cands: &mut [Candidate],
         progress: &dyn Progress,
     ) -> Vec<Individual> {
-        // cache hits and duplicates within this batch: evaluate each hash once
+        let (to_run, first_of) = Self::fresh_designs(state, cands);
+        let fresh = self.run_evaluations(state, cands, &to_run, progress);
+        for (idx, c) in cands.iter_mut().enumerate() {
+            if c.ind.rejection_reason.is_some() {
+                continue;
+            }
+            let hash = &c.ind.xml_hash;
+            let (r, cached) = if let Some(r) = fresh.get(hash) {
+                (r.clone(), first_of.get(hash) != Some(&idx))
+            } else if let Some(r) = state.cache.get(hash) {
+                (r.clone(), true)
+            } else {
+                (EvalResult::failed("no evaluation result"), false)
+            };
+            apply_result(c, &r, cached);
+        }
+        // remember fresh results (successful ones) for later identical designs
+        for (hash, r) in fresh {
+            if r.error.is_none() && r.fitness.is_some() {
+                state.cache.insert(hash, r);
+            }
+        }
+        self.critique_accepted(cands);
+        cands
+            .iter_mut()
+            .map(|c| {
+                c.ind.seconds = c.ind.timings.total();
+                c.ind.clone()
+            })
+            .collect()
+    }
+
+    /// The candidates to evaluate: unrejected, not in the cache, and the first of each hash in
+    /// this batch. Returns their indices and the first index of each such hash.
+    fn fresh_designs(
+        state: &RunState,
+        cands: &[Candidate],
+    ) -> (Vec<usize>, HashMap<String, usize>) {
         let mut first_of: HashMap<String, usize> = HashMap::new();
         let mut to_run: Vec<usize> = Vec::new();
         for (i, c) in cands.iter().enumerate() {
@@ -295,6 +361,18 @@ impl Engine {
                 to_run.push(i);
             }
         }
+        (to_run, first_of)
+    }
+
+    /// Runs the evaluator on `cands[to_run]` in one batch; results by hash, policy paths made
+    /// relative to the run directory.
+    fn run_evaluations(
+        &self,
+        state: &mut RunState,
+        cands: &[Candidate],
+        to_run: &[usize],
+        progress: &dyn Progress,
+    ) -> HashMap<String, EvalResult> {
         let requests: Vec<EvalRequest> = to_run
             .iter()
             .map(|&i| {
@@ -321,77 +399,37 @@ impl Engine {
             r.policy = rel(r.policy.take());
             fresh.insert(cands[i].ind.xml_hash.clone(), r);
         }
-        for (idx, c) in cands.iter_mut().enumerate() {
-            if c.ind.rejection_reason.is_some() {
-                continue;
-            }
-            let hash = c.ind.xml_hash.clone();
-            let (r, cached) = if let Some(r) = fresh.get(&hash) {
-                (r.clone(), first_of.get(&hash) != Some(&idx))
-            } else if let Some(r) = state.cache.get(&hash) {
-                (r.clone(), true)
-            } else {
-                (EvalResult::failed("no evaluation result"), false)
-            };
-            let ind = &mut c.ind;
-            ind.cached = cached;
-            ind.stage1 = r.stage1;
-            ind.stage2 = r.stage2;
-            ind.stats = r.stats.clone();
-            ind.timings.stage1 = if cached { 0.0 } else { r.stage1_seconds };
-            ind.timings.stage2 = if cached { 0.0 } else { r.stage2_seconds };
-            match (&r.error, r.fitness) {
-                (None, Some(f)) if f.is_finite() => {
-                    ind.fitness = Some(f);
-                    ind.policy = r.policy.clone().or_else(|| c.parent_policy.clone());
-                }
-                (err, _) => {
-                    ind.fitness = None;
-                    ind.rejection_reason = Some(
-                        err.clone()
-                            .unwrap_or_else(|| "evaluation gave no finite fitness".into()),
-                    );
-                }
-            }
-        }
-        // remember fresh results (successful ones) for later identical designs
-        for (hash, r) in fresh {
-            if r.error.is_none() && r.fitness.is_some() {
-                state.cache.insert(hash, r);
-            }
-        }
-        // critique accepted individuals (in parallel: an LLM critic is slow)
-        if let Some(critic) = &self.parts.critic {
-            let task = &self.config.task;
-            let models = self.parts.models.clone();
-            let critiques: Vec<Option<crate::critic::Critique>> = cands
-                .par_iter()
-                .map(|c| {
-                    if !c.ind.accepted() {
-                        return None;
-                    }
-                    let model = models.as_ref().and_then(|m| m.model(&c.ind.xml));
-                    critic.critique(&CritiqueInput {
-                        individual: &c.ind,
-                        model: model.as_deref(),
-                        task,
-                    })
-                })
-                .collect();
-            for (c, k) in cands.iter_mut().zip(critiques) {
-                c.ind.critique = k;
-            }
-        }
-        cands
-            .iter_mut()
-            .map(|c| {
-                c.ind.seconds = c.ind.timings.total();
-                c.ind.clone()
-            })
-            .collect()
+        fresh
     }
 
-    /// One generation on every island.
+    /// Critiques accepted individuals (in parallel: an LLM critic is slow).
+    fn critique_accepted(&self, cands: &mut [Candidate]) {
+        let Some(critic) = &self.parts.critic else {
+            return;
+        };
+        let task = &self.config.task;
+        let models = self.parts.models.clone();
+        let critiques: Vec<Option<crate::critic::Critique>> = cands
+            .par_iter()
+            .map(|c| {
+                if !c.ind.accepted() {
+                    return None;
+                }
+                let model = models.as_ref().and_then(|m| m.model(&c.ind.xml));
+                critic.critique(&CritiqueInput {
+                    individual: &c.ind,
+                    model: model.as_deref(),
+                    task,
+                })
+            })
+            .collect();
+        for (c, k) in cands.iter_mut().zip(critiques) {
+            c.ind.critique = k;
+        }
+    }
+
+    /// One generation on every island: plan offspring, make and validate them, dedupe,
+    /// evaluate, then select survivors, migrate and checkpoint.
     pub fn step(&mut self, progress: &dyn Progress) -> Result<()> {
         let Some(mut state) = self.state.clone() else {
             return Err(EvolutionError::Seeds(
@@ -399,18 +437,24 @@ impl Engine {
             ));
         };
         let g = state.generation + 1;
+        let plans = self.plan_offspring(&state, g);
+        // ids in plan order
+        let base_id = state.next_id;
+        state.next_id += plans.len() as u64;
+        let made = self.make_children(&state, &plans, g, base_id);
+        let mut cands = dedupe(&state, made);
+        let live = cands
+            .iter()
+            .filter(|c| c.ind.rejection_reason.is_none())
+            .count();
+        progress.generation_started(g, self.config.generations, live);
+        let children = self.evaluate_candidates(&mut state, &mut cands, progress);
+        self.finish_generation(state, g, children, progress)
+    }
+
+    /// Parent pools and offspring plans, island by island (deterministic).
+    fn plan_offspring(&self, state: &RunState, g: u32) -> Vec<Plan> {
         let cfg = &self.config;
-        let bounds = cfg
-            .validation
-            .bounds
-            .clone()
-            .unwrap_or_else(|| crate::bounds::DesignBounds::for_task(&cfg.task));
-        // 1. parent pools and offspring plans, island by island (deterministic)
-        struct Plan {
-            island: usize,
-            slot: usize,
-            parents: Vec<Individual>,
-        }
         let mut plans = Vec::new();
         for island in &state.population.islands {
             if island.members.is_empty() {
@@ -451,139 +495,117 @@ impl Engine {
                 });
             }
         }
-        // ids in plan order
-        let base_id = state.next_id;
-        state.next_id += plans.len() as u64;
-        // 2. make and validate children in parallel (each has its own random stream)
-        let made: Vec<Individual> = plans
+        plans
+    }
+
+    /// Makes and validates the children in parallel (each has its own random stream); child
+    /// `k` gets id `base_id + k`.
+    fn make_children(
+        &self,
+        state: &RunState,
+        plans: &[Plan],
+        g: u32,
+        base_id: IndividualId,
+    ) -> Vec<Individual> {
+        let cfg = &self.config;
+        let bounds = cfg
+            .validation
+            .bounds
+            .clone()
+            .unwrap_or_else(|| crate::bounds::DesignBounds::for_task(&cfg.task));
+        plans
             .par_iter()
             .enumerate()
             .map(|(k, plan)| {
-                let mut rng = stream(
-                    cfg.seed,
-                    Purpose::Operator,
-                    &[g as u64, plan.island as u64, plan.slot as u64, 1],
-                );
-                let history = &state.population.islands[plan.island].members;
                 let ctx = OperatorContext {
                     task: &cfg.task,
                     bounds: &bounds,
                     generation: g,
                     island: plan.island,
-                    history,
+                    history: &state.population.islands[plan.island].members,
                 };
-                let t0 = Instant::now();
-                let first = &plan.parents[0];
-                let guidance = first.critique.clone();
-                let (result, op_name) = if plan.parents.len() >= 2 {
-                    let refs: Vec<&Individual> = plan.parents.iter().collect();
-                    match &self.parts.crossover {
-                        Some(x) => (x.crossover(&refs, &ctx, &mut rng), x.name().to_string()),
-                        None => (
-                            self.parts
-                                .mutate
-                                .mutate(first, guidance.as_ref(), &ctx, &mut rng),
-                            self.parts.mutate.name().to_string(),
-                        ),
-                    }
-                } else {
-                    (
-                        self.parts
-                            .mutate
-                            .mutate(first, guidance.as_ref(), &ctx, &mut rng),
-                        self.parts.mutate.name().to_string(),
-                    )
-                };
-                let operator_s = t0.elapsed().as_secs_f64();
-                let mut ind = Individual {
-                    guidance: if plan.parents.len() >= 2 {
-                        None
-                    } else {
-                        guidance.map(|c| c.text)
-                    },
-                    timings: Timings {
-                        operator: operator_s,
-                        ..Default::default()
-                    },
-                    ..Individual::new(
-                        base_id + k as u64,
-                        g,
-                        plan.island,
-                        plan.parents.iter().map(|p| p.id).collect(),
-                        op_name.clone(),
-                    )
-                };
-                match result {
-                    Err(e) => ind.rejection_reason = Some(format!("operator failed: {e}")),
-                    Ok(off) => {
-                        ind.operator = format!("{op_name}:{}", off.edit);
-                        ind.change = Some(off.description);
-                        let t1 = Instant::now();
-                        match self.parts.validator.validate(&off.xml) {
-                            Ok(v) => {
-                                ind.xml = v.xml;
-                                ind.xml_hash = v.hash;
-                                ind.tree = v.tree;
-                            }
-                            Err(reason) => {
-                                ind.xml = off.xml;
-                                ind.rejection_reason = Some(format!("invalid: {reason}"));
-                            }
-                        }
-                        ind.timings.validation = t1.elapsed().as_secs_f64();
-                    }
-                }
-                ind
+                self.make_child(plan, &ctx, base_id + k as u64)
             })
-            .collect();
-        // 3. dedupe (sequential, in id order): against the island's members and earlier
-        //    children on the same island in this generation
-        let mut seen: HashMap<(usize, String), IndividualId> = HashMap::new();
-        let mut cands: Vec<Candidate> = Vec::with_capacity(made.len());
-        for mut ind in made {
-            if ind.rejection_reason.is_none() {
-                let island = &state.population.islands[ind.island];
-                let dup = island
-                    .contains_hash(&ind.xml_hash)
-                    .or_else(|| seen.get(&(ind.island, ind.xml_hash.clone())).copied());
-                match dup {
-                    Some(other) => {
-                        ind.rejection_reason = Some(format!(
-                            "duplicate of individual {other} on island {}",
-                            ind.island
-                        ))
-                    }
-                    None => {
-                        seen.insert((ind.island, ind.xml_hash.clone()), ind.id);
-                    }
-                }
-            }
-            let first_parent = ind.parents.first().copied();
-            let parent = first_parent.and_then(|p| {
-                state.population.islands[ind.island]
-                    .members
-                    .iter()
-                    .find(|m| m.id == p)
-            });
-            cands.push(Candidate {
-                parent_policy: parent
-                    .and_then(|p| p.policy.clone())
-                    .or_else(|| state.pi0.clone()),
-                parent_fitness: parent.and_then(|p| p.fitness),
-                ind,
-            });
-        }
-        progress.generation_started(
-            g,
-            cfg.generations,
-            cands
-                .iter()
-                .filter(|c| c.ind.rejection_reason.is_none())
-                .count(),
+            .collect()
+    }
+
+    /// Applies the plan's operator (crossover for two parents, else mutation guided by the
+    /// first parent's critique) and validates the result.
+    fn make_child(&self, plan: &Plan, ctx: &OperatorContext, id: IndividualId) -> Individual {
+        let mut rng = stream(
+            self.config.seed,
+            Purpose::Operator,
+            &[
+                ctx.generation as u64,
+                plan.island as u64,
+                plan.slot as u64,
+                1,
+            ],
         );
-        // 4. evaluate
-        let children = self.evaluate_candidates(&mut state, &mut cands, progress);
-        self.finish_generation(state, g, children, progress)
+        let t0 = Instant::now();
+        let first = &plan.parents[0];
+        let guidance = first.critique.clone();
+        let crossover = self
+            .parts
+            .crossover
+            .as_ref()
+            .filter(|_| plan.parents.len() >= 2);
+        let (result, op_name) = match crossover {
+            Some(x) => {
+                let refs: Vec<&Individual> = plan.parents.iter().collect();
+                (x.crossover(&refs, ctx, &mut rng), x.name().to_string())
+            }
+            None => (
+                self.parts
+                    .mutate
+                    .mutate(first, guidance.as_ref(), ctx, &mut rng),
+                self.parts.mutate.name().to_string(),
+            ),
+        };
+        let mut ind = Individual {
+            guidance: if plan.parents.len() >= 2 {
+                None
+            } else {
+                guidance.map(|c| c.text)
+            },
+            timings: Timings {
+                operator: t0.elapsed().as_secs_f64(),
+                ..Default::default()
+            },
+            ..Individual::new(
+                id,
+                ctx.generation,
+                plan.island,
+                plan.parents.iter().map(|p| p.id).collect(),
+                op_name.clone(),
+            )
+        };
+        match result {
+            Err(e) => ind.rejection_reason = Some(format!("operator failed: {e}")),
+            Ok(off) => {
+                ind.operator = format!("{op_name}:{}", off.edit);
+                ind.change = Some(off.description);
+                self.validate_child(&mut ind, off.xml);
+            }
+        }
+        ind
+    }
+
+    /// Validates a child's XML: canonical text, hash and tree, or the rejection reason.
+    fn validate_child(&self, ind: &mut Individual, xml: String) {
+        let t1 = Instant::now();
+        match self.parts.validator.validate(&xml) {
+            Ok(v) => {
+                ind.xml = v.xml;
+                ind.xml_hash = v.hash;
+                ind.tree = v.tree;
+            }
+            Err(reason) => {
+                ind.xml = xml;
+                ind.rejection_reason = Some(format!("invalid: {reason}"));
+            }
+        }
+        ind.timings.validation = t1.elapsed().as_secs_f64();
     }
 
     /// Survivor selection, counters, migration, statistics, checkpoint.
@@ -594,17 +616,11 @@ impl Engine {
         mut individuals: Vec<Individual>,
         progress: &dyn Progress,
     ) -> Result<()> {
-        let m = state.population.islands.len();
         state.rejected += individuals.iter().filter(|i| !i.accepted()).count() as u64;
-        for i in 0..m {
-            let mine: Vec<Individual> = individuals
-                .iter()
-                .filter(|x| x.island == i)
-                .cloned()
-                .collect();
-            state.population.islands[i].insert(mine);
+        for (i, island) in state.population.islands.iter_mut().enumerate() {
+            island.insert(individuals.iter().filter(|x| x.island == i).cloned());
             if g > 0 {
-                state.population.islands[i].advance();
+                island.advance();
             }
         }
         let mig = &self.config.migration;
@@ -612,44 +628,7 @@ impl Engine {
             let migrants = migrate_ring(&mut state.population, mig.rate, g, &mut state.next_id);
             individuals.extend(migrants);
         }
-        let rows: Vec<GenerationRow> = state
-            .population
-            .islands
-            .iter()
-            .map(|island| {
-                let mine: Vec<&Individual> = individuals
-                    .iter()
-                    .filter(|x| x.island == island.index && x.operator != "migration")
-                    .collect();
-                let n = island.members.len();
-                let mut sum = 0.0;
-                let mut pairs = 0usize;
-                for a in 0..n {
-                    for b in a + 1..n {
-                        sum += self
-                            .parts
-                            .distance
-                            .distance(&island.members[a], &island.members[b]);
-                        pairs += 1;
-                    }
-                }
-                GenerationRow {
-                    generation: g,
-                    island: island.index,
-                    best: island.best().and_then(|b| b.fitness),
-                    mean: island.mean_fitness(),
-                    diversity: if pairs > 0 { sum / pairs as f64 } else { 0.0 },
-                    members: n,
-                    candidates: mine.len(),
-                    rejected: mine.iter().filter(|x| !x.accepted()).count(),
-                    screened: mine
-                        .iter()
-                        .filter(|x| x.accepted() && x.stage2.is_none())
-                        .count(),
-                    best_id: island.best().map(|b| b.id),
-                }
-            })
-            .collect();
+        let rows = self.generation_rows(&state, g, &individuals);
         if let Some(best) = state.population.best()
             && state
                 .best
@@ -658,18 +637,7 @@ impl Engine {
         {
             state.best = Some(best.clone());
         }
-        // policies to keep: π0, current members', cached results' that are still referenced
-        let mut keep: BTreeSet<PathBuf> = state
-            .population
-            .members()
-            .filter_map(|x| x.policy.clone())
-            .collect();
-        keep.extend(state.pi0.clone());
-        for r in state.cache.values_mut() {
-            if r.policy.as_ref().is_some_and(|p| !keep.contains(p)) {
-                r.policy = None;
-            }
-        }
+        let keep = live_policies(&mut state);
         // write logs, best, then the checkpoint (the commit point), then delete old policies
         state.individuals_bytes = self.dir.append_individuals(&individuals)?;
         state.generations_bytes = self.dir.append_generations(&rows)?;
@@ -682,6 +650,55 @@ impl Engine {
         progress.generation_done(g, state.best.as_ref().and_then(|b| b.fitness));
         self.state = Some(state);
         Ok(())
+    }
+
+    /// One `generations.csv` row per island (migrant copies are not counted as candidates).
+    fn generation_rows(
+        &self,
+        state: &RunState,
+        g: u32,
+        individuals: &[Individual],
+    ) -> Vec<GenerationRow> {
+        state
+            .population
+            .islands
+            .iter()
+            .map(|island| {
+                let mine: Vec<&Individual> = individuals
+                    .iter()
+                    .filter(|x| x.island == island.index && x.operator != "migration")
+                    .collect();
+                GenerationRow {
+                    generation: g,
+                    island: island.index,
+                    best: island.best().and_then(|b| b.fitness),
+                    mean: island.mean_fitness(),
+                    diversity: self.mean_pairwise_distance(&island.members),
+                    members: island.members.len(),
+                    candidates: mine.len(),
+                    rejected: mine.iter().filter(|x| !x.accepted()).count(),
+                    screened: mine
+                        .iter()
+                        .filter(|x| x.accepted() && x.stage2.is_none())
+                        .count(),
+                    best_id: island.best().map(|b| b.id),
+                }
+            })
+            .collect()
+    }
+
+    /// Mean distance over all pairs of members (0 for fewer than two).
+    fn mean_pairwise_distance(&self, members: &[Individual]) -> f64 {
+        let n = members.len();
+        let mut sum = 0.0;
+        let mut pairs = 0usize;
+        for a in 0..n {
+            for b in a + 1..n {
+                sum += self.parts.distance.distance(&members[a], &members[b]);
+                pairs += 1;
+            }
+        }
+        if pairs > 0 { sum / pairs as f64 } else { 0.0 }
     }
 
     /// Deletes policy files nobody refers to any more (bounded disk use). Failures are
@@ -703,4 +720,83 @@ impl Engine {
             }
         }
     }
+}
+
+/// Dedupe (sequential, in id order) against the island's members and earlier children on the
+/// same island in this generation; attaches each child's first parent's policy and fitness
+/// (π0 when the parent has no policy).
+fn dedupe(state: &RunState, made: Vec<Individual>) -> Vec<Candidate> {
+    let mut seen: HashMap<(usize, String), IndividualId> = HashMap::new();
+    let mut cands: Vec<Candidate> = Vec::with_capacity(made.len());
+    for mut ind in made {
+        let island = &state.population.islands[ind.island];
+        if ind.rejection_reason.is_none() {
+            let dup = island
+                .contains_hash(&ind.xml_hash)
+                .or_else(|| seen.get(&(ind.island, ind.xml_hash.clone())).copied());
+            match dup {
+                Some(other) => {
+                    ind.rejection_reason = Some(format!(
+                        "duplicate of individual {other} on island {}",
+                        ind.island
+                    ))
+                }
+                None => {
+                    seen.insert((ind.island, ind.xml_hash.clone()), ind.id);
+                }
+            }
+        }
+        let first_parent = ind.parents.first().copied();
+        let parent = first_parent.and_then(|p| island.members.iter().find(|m| m.id == p));
+        cands.push(Candidate {
+            parent_policy: parent
+                .and_then(|p| p.policy.clone())
+                .or_else(|| state.pi0.clone()),
+            parent_fitness: parent.and_then(|p| p.fitness),
+            ind,
+        });
+    }
+    cands
+}
+
+/// Copies an evaluation result into a candidate: scores, stats, timings (zero when cached),
+/// and fitness and policy, or the rejection reason when it gave no finite fitness.
+fn apply_result(c: &mut Candidate, r: &EvalResult, cached: bool) {
+    let ind = &mut c.ind;
+    ind.cached = cached;
+    ind.stage1 = r.stage1;
+    ind.stage2 = r.stage2;
+    ind.stats = r.stats.clone();
+    ind.timings.stage1 = if cached { 0.0 } else { r.stage1_seconds };
+    ind.timings.stage2 = if cached { 0.0 } else { r.stage2_seconds };
+    match (&r.error, r.fitness) {
+        (None, Some(f)) if f.is_finite() => {
+            ind.fitness = Some(f);
+            ind.policy = r.policy.clone().or_else(|| c.parent_policy.clone());
+        }
+        (err, _) => {
+            ind.fitness = None;
+            ind.rejection_reason = Some(
+                err.clone()
+                    .unwrap_or_else(|| "evaluation gave no finite fitness".into()),
+            );
+        }
+    }
+}
+
+/// The policies still referenced (π0, current members'); cached results that point at any
+/// other policy forget it. Returns the set to keep on disk.
+fn live_policies(state: &mut RunState) -> BTreeSet<PathBuf> {
+    let mut keep: BTreeSet<PathBuf> = state
+        .population
+        .members()
+        .filter_map(|x| x.policy.clone())
+        .collect();
+    keep.extend(state.pi0.clone());
+    for r in state.cache.values_mut() {
+        if r.policy.as_ref().is_some_and(|p| !keep.contains(p)) {
+            r.policy = None;
+        }
+    }
+    keep
 }
