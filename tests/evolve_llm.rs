@@ -20,16 +20,15 @@
 //! gone once dropped.
 //!
 //! Needs `MORPHOGEN_PYTHON`, `MORPHOGEN_RANDOM_GGUF` and `MORPHOGEN_SMOLLM2_GGUF`, as printed by
-//! `eval "$(bash tests/llm/setup.sh)"`. Under `CI` a missing one is a failure; elsewhere the
-//! random model is written here and a missing interpreter or SmolLM2 prints `SKIPPED`.
+//! `eval "$(bash tests/llm/setup.sh)"`, found by `testkit`. Under `CI` a missing one is a
+//! failure; elsewhere the random model is written here and a missing interpreter or SmolLM2
+//! prints one `SKIPPED` line.
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-use llm::local_server::{
-    LocalServer, LocalServerConfig, find_smollm2, make_random_gguf, python_from_env,
-};
+use llm::local_server::{LocalServer, LocalServerConfig, make_random_gguf};
 use llm::{ApiKey, CallLog, CallRecord};
 use serde_json::{Value, json};
 
@@ -54,23 +53,6 @@ const FAILURE_PREFIXES: &[&str] = &[
     "the task refuses the robot:",
     "unstable",
 ];
-
-fn in_ci() -> bool {
-    std::env::var("CI").is_ok_and(|v| !v.is_empty() && v != "0" && v != "false")
-}
-
-fn python() -> Option<PathBuf> {
-    match python_from_env() {
-        Ok(Some(p)) => Some(p),
-        Ok(None) => {
-            eprintln!(
-                "SKIPPED: MORPHOGEN_PYTHON is unset (eval \"$(bash tests/llm/setup.sh)\"; required under CI)"
-            );
-            None
-        }
-        Err(e) => panic!("{e}"),
-    }
-}
 
 fn scratch(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!(
@@ -516,13 +498,15 @@ fn assert_gone(pid: u32) {
 
 #[test]
 fn evolve_with_a_random_weights_model_rejects_garbage_and_evaluates_grammar_forced_children() {
-    let Some(python) = python() else { return };
+    let Some(python) = testkit::python_with_llama_cpp() else {
+        return;
+    };
     let root = scratch("random");
     let model = match std::env::var_os("MORPHOGEN_RANDOM_GGUF").filter(|v| !v.is_empty()) {
         Some(p) => PathBuf::from(p),
         None => {
             assert!(
-                !in_ci(),
+                !testkit::in_ci(),
                 "MORPHOGEN_RANDOM_GGUF is unset under CI: eval \"$(bash tests/llm/setup.sh)\""
             );
             let p = root.join("random-tiny.gguf");
@@ -684,13 +668,10 @@ fn evolve_with_a_random_weights_model_rejects_garbage_and_evaluates_grammar_forc
 
 #[test]
 fn evolve_with_smollm2_completes_and_records_every_call() {
-    let Some(python) = python() else { return };
-    let Some(model) = find_smollm2(&python) else {
-        assert!(
-            !in_ci(),
-            "SmolLM2 GGUF not found under CI: set MORPHOGEN_SMOLLM2_GGUF (tests/llm/setup.sh)"
-        );
-        eprintln!("SKIPPED: SmolLM2 GGUF not found (run tests/llm/setup.sh)");
+    let Some(python) = testkit::python_with_llama_cpp() else {
+        return;
+    };
+    let Some(model) = testkit::smollm2_gguf(&python) else {
         return;
     };
     let root = scratch("smollm2");

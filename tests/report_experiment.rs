@@ -237,7 +237,7 @@ fn experiment_final_report_and_view_on_a_real_run() {
         stdout.contains("a rollout") && stdout.contains("lineage"),
         "{stdout}"
     );
-    if let Some(chrome) = browser::chromium() {
+    if let Some(chrome) = testkit::chromium() {
         let loaded = browser::load(&chrome, &page, &w, "run");
         browser::assert_viewer_ok(&loaded, "run page");
         let pose: usize = browser::body_attr(&loaded.dom, "data-pose")

@@ -13,7 +13,7 @@ fn work(name: &str) -> std::path::PathBuf {
 
 #[test]
 fn view_of_a_design_renders_in_chromium() {
-    let Some(chrome) = browser::chromium() else {
+    let Some(chrome) = testkit::chromium() else {
         return;
     };
     let w = work("design");
@@ -37,7 +37,7 @@ fn view_of_a_design_renders_in_chromium() {
 
 #[test]
 fn view_of_a_rollout_plays_in_chromium() {
-    let Some(chrome) = browser::chromium() else {
+    let Some(chrome) = testkit::chromium() else {
         return;
     };
     let w = work("rollout");
@@ -71,7 +71,7 @@ fn view_of_a_rollout_plays_in_chromium() {
 
 #[test]
 fn harness_catches_script_errors_and_blank_pages() {
-    let Some(chrome) = browser::chromium() else {
+    let Some(chrome) = testkit::chromium() else {
         return;
     };
     let w = work("negative");

@@ -1,29 +1,14 @@
 //! Real MuJoCo (pip `mujoco==4.0.1`) loads every loadable corpus file and our canonical XML of
 //! it, with the same nq, nv, nu, body masses, inertias and the rest (see
-//! `tests/mujoco/check_models.py`). The interpreter comes from `MORPHOGEN_PYTHON`; without it
-//! the test fails when `CI=1` and otherwise uses `/work/venv/bin/python` if present.
+//! `tests/mujoco/check_models.py`). The interpreter is `MORPHOGEN_PYTHON`; without one that
+//! imports `mujoco` the test is skipped (SKIPPED line), and fails under `CI=1`.
 
 mod common;
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::Command;
 
 use common::*;
-
-fn python() -> PathBuf {
-    if let Some(p) = std::env::var_os("MORPHOGEN_PYTHON") {
-        return PathBuf::from(p);
-    }
-    if std::env::var("CI").is_ok_and(|v| v == "1") {
-        panic!("MORPHOGEN_PYTHON is not set (CI=1): point it at a Python with mujoco==4.0.1");
-    }
-    let local = PathBuf::from("/work/venv/bin/python");
-    assert!(
-        local.exists(),
-        "set MORPHOGEN_PYTHON to a Python interpreter with mujoco==4.0.1 installed"
-    );
-    local
-}
 
 /// Copies the height-field files a model names next to its canonical XML.
 fn copy_hfield_files(m: &mjcf::Model, original: &Path, out_dir: &Path) {
@@ -39,6 +24,9 @@ fn copy_hfield_files(m: &mjcf::Model, original: &Path, out_dir: &Path) {
 
 #[test]
 fn mujoco_loads_originals_and_canonical_output_with_equal_quantities() {
+    let Some(python) = testkit::python_with_mujoco() else {
+        return;
+    };
     let files = loadable();
     assert!(files.len() >= 10);
     let tmp = std::env::temp_dir().join(format!("morphogen_mujoco_check_{}", std::process::id()));
@@ -69,7 +57,7 @@ fn mujoco_loads_originals_and_canonical_output_with_equal_quantities() {
     let script = root().join("tests/mujoco/check_models.py");
     // MuJoCo writes MUJOCO_LOG.TXT (warnings) into the working directory: keep it in the
     // temporary directory.
-    let out = Command::new(python())
+    let out = Command::new(&python)
         .current_dir(&tmp)
         .arg(&script)
         .arg(&manifest_path)

@@ -3,9 +3,9 @@
 //! message the page produced (Chromium's `--enable-logging=stderr` prints them as
 //! `INFO:CONSOLE` lines, whatever their level), and a screenshot.
 //!
-//! Chromium comes from Debian's `chromium` package (`/usr/bin/chromium`; `.ci/run` installs
-//! it). `MORPHOGEN_CHROMIUM` overrides the path. Without a browser the tests fail in CI
-//! (`CI` set) and print a loud SKIPPED line elsewhere.
+//! Chromium comes from Debian's `chromium` package (`.ci/run` installs it), found on `PATH`;
+//! `MORPHOGEN_CHROMIUM` overrides the path (`none` hides the browser). Without a browser the
+//! tests fail under CI and print a loud SKIPPED line elsewhere ([`testkit::chromium`]).
 
 #![allow(dead_code)]
 
@@ -33,30 +33,6 @@ const FLAGS: &[&str] = &[
     "--window-size=1400,1100",
     "--virtual-time-budget=3000",
 ];
-
-/// The browser, or `None` (after failing the test in CI) when there is none.
-pub fn chromium() -> Option<PathBuf> {
-    let candidates: Vec<PathBuf> = std::env::var_os("MORPHOGEN_CHROMIUM")
-        .map(PathBuf::from)
-        .into_iter()
-        .chain(
-            ["/usr/bin/chromium", "/usr/bin/chromium-browser"]
-                .iter()
-                .map(PathBuf::from),
-        )
-        .collect();
-    if let Some(p) = candidates.into_iter().find(|p| p.is_file()) {
-        return Some(p);
-    }
-    if std::env::var_os("CI").is_some() {
-        panic!(
-            "headless Chromium is required in CI: install the Debian package `chromium` \
-             (apt-get install -y chromium) or set MORPHOGEN_CHROMIUM"
-        );
-    }
-    eprintln!("SKIPPED: no chromium found (apt-get install -y chromium); this test fails in CI");
-    None
-}
 
 /// What a page did in the browser.
 #[derive(Debug)]

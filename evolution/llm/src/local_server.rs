@@ -1,10 +1,11 @@
 //! A real llama.cpp server for tests and offline use: `python -c <tests/llm/serve.py>` from the
 //! prebuilt `xllamacpp` wheel, on 127.0.0.1 at a free port, with the model you give it (a random
-//! GGUF from [`make_random_gguf`], SmolLM2-135M from [`find_smollm2`], or any GGUF).
+//! GGUF from [`make_random_gguf`], SmolLM2-135M as `tests/llm/setup.sh` fetches it, or any GGUF).
 //!
 //! [`LocalServer::start`] returns once `/health` answers 200; dropping the [`LocalServer`] kills
 //! the process, and the script itself exits if its parent dies, so no server outlives its user.
-//! Where the interpreter is: the environment variable `MORPHOGEN_PYTHON` ([`python_from_env`]).
+//! Which interpreter and model to use is the caller's choice; the tests find them with the
+//! workspace's `testkit` crate (`MORPHOGEN_PYTHON`, `MORPHOGEN_SMOLLM2_GGUF`).
 
 use std::collections::{BTreeMap, VecDeque};
 use std::io::{BufRead, BufReader};
@@ -22,8 +23,6 @@ use crate::key::ApiKey;
 pub const SERVE_SCRIPT: &str = include_str!("../../../tests/llm/serve.py");
 /// The random-GGUF writer (`python tests/llm/make_random_gguf.py OUT [SEED]`).
 pub const RANDOM_GGUF_SCRIPT: &str = include_str!("../../../tests/llm/make_random_gguf.py");
-/// File name of the SmolLM2 model that `tests/llm/setup.sh` extracts.
-pub const SMOLLM2_FILE: &str = "SmolLM2-135M-Instruct.Q4_1.gguf";
 
 /// Lines of the server's stderr kept for error messages.
 const STDERR_TAIL_LINES: usize = 40;
@@ -337,34 +336,6 @@ pub fn make_random_gguf(python: &Path, out: &Path, seed: u64) -> Result<(), Loca
             stderr: String::from_utf8_lossy(&output.stderr).trim().to_string(),
         })
     }
-}
-
-/// The interpreter named by `MORPHOGEN_PYTHON`. `Ok(None)` when it is unset outside CI;
-/// an error when it is unset under `CI` (tests that need Python must fail there, not skip).
-pub fn python_from_env() -> Result<Option<PathBuf>, LocalServerError> {
-    match std::env::var_os("MORPHOGEN_PYTHON").filter(|v| !v.is_empty()) {
-        Some(p) => Ok(Some(PathBuf::from(p))),
-        None if std::env::var_os("CI")
-            .is_some_and(|v| !v.is_empty() && v != "0" && v != "false") =>
-        {
-            Err(LocalServerError::NoPython(
-                "MORPHOGEN_PYTHON is unset under CI: run tests/llm/setup.sh and export \
-                 MORPHOGEN_PYTHON=$MORPHOGEN_VENV/bin/python"
-                    .to_string(),
-            ))
-        }
-        None => Ok(None),
-    }
-}
-
-/// The SmolLM2-135M GGUF: `MORPHOGEN_SMOLLM2_GGUF` if set, else `<venv>/models/` next to the
-/// interpreter's venv (where `tests/llm/setup.sh` puts it), if the file exists.
-pub fn find_smollm2(python: &Path) -> Option<PathBuf> {
-    if let Some(p) = std::env::var_os("MORPHOGEN_SMOLLM2_GGUF").filter(|v| !v.is_empty()) {
-        return Some(PathBuf::from(p)).filter(|p| p.is_file());
-    }
-    let venv = python.parent()?.parent()?;
-    Some(venv.join("models").join(SMOLLM2_FILE)).filter(|p| p.is_file())
 }
 
 #[cfg(test)]

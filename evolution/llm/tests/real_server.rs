@@ -3,8 +3,8 @@
 //! shape, never content: the random model writes bytes, SmolLM2 does not follow instructions.
 //!
 //! Needs `MORPHOGEN_PYTHON` (a Python with `xllamacpp==2026.10.11549` and `gguf==0.19.0`, see
-//! `tests/llm/setup.sh`). Under `CI` a missing interpreter or model is a failure; elsewhere the
-//! tests say loudly that they skipped.
+//! `tests/llm/setup.sh`), found by `testkit`: under `CI` a missing interpreter or model is a
+//! failure; elsewhere each test prints one SKIPPED line.
 
 mod common;
 
@@ -12,31 +12,12 @@ use std::path::PathBuf;
 use std::sync::Arc;
 
 use common::{PARENT_XML, SECRET, temp_dir};
-use llm::local_server::{
-    LocalServer, LocalServerConfig, find_smollm2, make_random_gguf, python_from_env,
-};
+use llm::local_server::{LocalServer, LocalServerConfig, make_random_gguf};
 use llm::{
     ApiKey, CallContext, CallLog, CallTag, ChatRequest, LlmClient, LlmConfig, LlmError,
     LlmOperator, Message, MorphologyInfo, PromptSet, extract_xml,
 };
 use serde_json::json;
-
-fn python() -> Option<PathBuf> {
-    match python_from_env() {
-        Ok(Some(p)) => Some(p),
-        Ok(None) => {
-            eprintln!(
-                "SKIPPED: MORPHOGEN_PYTHON is unset (run tests/llm/setup.sh; required under CI)"
-            );
-            None
-        }
-        Err(e) => panic!("{e}"),
-    }
-}
-
-fn in_ci() -> bool {
-    std::env::var("CI").is_ok_and(|v| !v.is_empty() && v != "0" && v != "false")
-}
 
 const GRAMMAR: &str = r#"root ::= "<mujoco model=\"" [a-z]{1,8} "\"><worldbody>" body{1,3} "</worldbody></mujoco>"
 body ::= "<body name=\"" [a-z]{1,6} "\"><joint type=\"hinge\" range=\"" num " " num "\"/></body>"
@@ -69,7 +50,9 @@ fn parent() -> MorphologyInfo {
 
 #[test]
 fn random_gguf_server_speaks_the_protocol() {
-    let Some(python) = python() else { return };
+    let Some(python) = testkit::python_with_llama_cpp() else {
+        return;
+    };
     let dir = temp_dir("real-random");
     let model = dir.join("random-tiny.gguf");
     make_random_gguf(&python, &model, 0).unwrap();
@@ -218,15 +201,10 @@ fn random_gguf_server_speaks_the_protocol() {
 
 #[test]
 fn smollm2_answers_a_mutation_prompt() {
-    let Some(python) = python() else { return };
-    let Some(model) = find_smollm2(&python) else {
-        assert!(
-            !in_ci(),
-            "SmolLM2 GGUF not found under CI: tests/llm/setup.sh puts it in $MORPHOGEN_VENV/models"
-        );
-        eprintln!(
-            "SKIPPED: SmolLM2 GGUF not found (run tests/llm/setup.sh or set MORPHOGEN_SMOLLM2_GGUF)"
-        );
+    let Some(python) = testkit::python_with_llama_cpp() else {
+        return;
+    };
+    let Some(model) = testkit::smollm2_gguf(&python) else {
         return;
     };
     let server = LocalServer::start(&LocalServerConfig {
@@ -295,7 +273,9 @@ fn server_start_failures_are_reported_with_the_cause() {
         "{err}"
     );
 
-    let Some(python) = python() else { return };
+    let Some(python) = testkit::python_with_llama_cpp() else {
+        return;
+    };
     let err = LocalServer::start(&LocalServerConfig {
         python,
         model: PathBuf::from("/nonexistent/model.gguf"),
