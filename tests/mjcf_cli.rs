@@ -140,30 +140,102 @@ fn check_json_is_one_object_per_file() {
 }
 
 #[test]
-fn check_runs_validation_unless_told_not_to() {
+fn check_accepts_passive_joints_and_design_applies_the_motor_rule_with_its_line() {
     let dir = std::env::temp_dir().join(format!("morphogen_cli_val_{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let f = dir.join("nomotor.xml");
-    std::fs::write(
-        &f,
-        "<mujoco><worldbody><body name=\"a\"><joint name=\"root\" type=\"free\"/><geom size=\"0.1\"/>\
-         <body name=\"b\" pos=\"0.2 0 0\"><joint name=\"elbow\"/><geom size=\"0.1\"/></body></body></worldbody></mujoco>",
-    )
-    .unwrap();
-    let out = bin().arg("check").arg(&f).output().unwrap();
-    assert_eq!(out.status.code(), Some(1));
-    let stdout = text(&out);
-    assert!(
-        stdout.contains("worldbody/body[a]/body[b]/joint[elbow]: joint 'elbow' has no motor"),
-        "{stdout}"
-    );
+    let xml = "<mujoco><worldbody><body name=\"a\"><joint name=\"root\" type=\"free\"/><geom size=\"0.1\"/>\
+         <body name=\"b\" pos=\"0.2 0 0\"><joint name=\"elbow\"/><geom size=\"0.1\"/></body></body></worldbody></mujoco>";
+    std::fs::write(&f, xml).unwrap();
+    let elbow = xml.find("<joint name=\"elbow\"").unwrap() + 1;
+    for args in [&["check"][..], &["check", "--no-validate"]] {
+        let out = bin().args(args).arg(&f).output().unwrap();
+        assert!(out.status.success(), "{args:?}: {}", text(&out));
+    }
     let out = bin()
-        .args(["check", "--no-validate"])
+        .args(["check", "--design", "hopper"])
         .arg(&f)
         .output()
         .unwrap();
-    assert!(out.status.success(), "{}", text(&out));
+    assert_eq!(out.status.code(), Some(1));
+    let stdout = text(&out);
+    let want = format!(
+        "FAIL {}:1:{elbow}: worldbody/body[a]/body[b]/joint[elbow]: joint 'elbow' has no motor",
+        f.display()
+    );
+    assert!(stdout.starts_with(&want), "{stdout}\nexpected {want}");
+    let out = bin()
+        .args(["check", "--design", "hopper", "--json"])
+        .arg(&f)
+        .output()
+        .unwrap();
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let e = &v["errors"][0];
+    assert_eq!(
+        (e["line"].as_u64(), e["column"].as_u64()),
+        (Some(1), Some(elbow as u64)),
+        "{v}"
+    );
     std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn passive_joint_models_load_canonicalise_and_only_the_design_check_refuses_them() {
+    let data = root().join("tests/data/mjcf");
+    let files = [
+        ("gymnasium/inverted_pendulum.xml", 18, 5, "hinge"),
+        ("gymnasium/inverted_double_pendulum.xml", 34, 9, "hinge"),
+        ("dm_control/cartpole.xml", 28, 9, "hinge_1"),
+    ];
+    for (rel, line, column, joint) in files {
+        let f = data.join(rel);
+        let out = bin().arg("check").arg(&f).output().unwrap();
+        assert!(out.status.success(), "{rel}: {}", text(&out));
+        let out = bin().arg("canon").arg(&f).output().unwrap();
+        assert!(out.status.success(), "{rel}");
+        let again = mjcf::parse_str(&text(&out), f.parent().unwrap(), "<canon>").unwrap();
+        assert_eq!(again, mjcf::parse_file(&f).unwrap(), "{rel}");
+        let out = bin()
+            .args(["check", "--design", "hopper"])
+            .arg(&f)
+            .output()
+            .unwrap();
+        assert_eq!(out.status.code(), Some(1), "{rel}");
+        let want = format!("{}:{line}:{column}: ", f.display());
+        let stdout = text(&out);
+        assert!(
+            stdout.starts_with(&format!("FAIL {want}"))
+                && stdout.contains(&format!("joint '{joint}' has no motor")),
+            "{stdout}\nexpected FAIL {want}…"
+        );
+    }
+}
+
+#[test]
+fn check_design_accepts_a_seed_and_names_the_file_for_whole_design_refusals() {
+    let seed = root().join("assets/seeds/hopper/gym_hopper.xml");
+    let out = bin()
+        .args(["check", "--design", "hopper"])
+        .arg(&seed)
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", text(&out));
+    // every hinge has a motor, but the ant is no hopper: the task refuses its free root
+    let ant = root().join("tests/data/mjcf/gymnasium/ant.xml");
+    let out = bin()
+        .args(["check", "--design", "hopper"])
+        .arg(&ant)
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    let stdout = text(&out);
+    assert!(
+        stdout.starts_with(&format!(
+            "FAIL {}: not a valid hopper design: ",
+            ant.display()
+        )),
+        "{stdout}"
+    );
 }
 
 #[test]

@@ -181,6 +181,60 @@ fn policy_rollout_acts_with_the_checkpoint_mean_action() {
 }
 
 #[test]
+fn zero_rollout_accepts_passive_joints_on_both_backends() {
+    // the gymnasium hopper with its foot motor removed: the foot joint is passive (nu 2 < 3)
+    let dir = scratch("passive");
+    let xml = std::fs::read_to_string(repo("tests/data/mjcf/gymnasium/hopper.xml")).unwrap();
+    let motor = xml.find(
+        "<motor ctrllimited=\"true\" ctrlrange=\"-1.0 1.0\" gear=\"200.0\" joint=\"foot_joint\"",
+    );
+    let start = motor.expect("the foot motor of gymnasium/hopper.xml");
+    let end = start + xml[start..].find("/>").unwrap() + 2;
+    let file = dir.join("passive_foot.xml");
+    std::fs::write(&file, format!("{}{}", &xml[..start], &xml[end..])).unwrap();
+    for backend in ["articulated", "rapier"] {
+        let out = dir.join(format!("{backend}.json"));
+        let o = rollout(&[
+            file.to_str().unwrap(),
+            "--task",
+            "hopper",
+            "--zero",
+            "--steps",
+            "40",
+            "--backend",
+            backend,
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        assert!(
+            o.status.success(),
+            "{backend}: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+        let t = read(&out);
+        let f = &t.episodes[0].frames[1];
+        assert_eq!(f.action.as_deref(), Some(&[0.0f32; 2][..]), "{backend}");
+    }
+    // a model whose root no task has (the cart-pole's slider) is refused with the reason
+    let o = rollout(&[
+        repo("tests/data/mjcf/gymnasium/inverted_pendulum.xml")
+            .to_str()
+            .unwrap(),
+        "--task",
+        "hopper",
+        "--zero",
+        "--out",
+        dir.join("x.json").to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("the hopper task cannot run this robot") && err.contains("planar x–z root"),
+        "{err}"
+    );
+}
+
+#[test]
 fn a_robot_the_task_cannot_run_is_a_clear_error() {
     let out = scratch("bad").join("x.json");
     let o = rollout(&[

@@ -25,7 +25,10 @@ pub fn structure_tree(model: &Model) -> String {
 }
 
 /// Recompiles an edited model (masses, inertias, addresses) through the writer and loader,
-/// with the loader's structural validation.
+/// with the loader's structural validation and the rules for designs (every hinge/slide below
+/// the root has a motor).
 pub fn recompile(model: &Model) -> Result<Model, String> {
-    model.recompile().map_err(|e| e.to_string())
+    let m = model.recompile().map_err(|e| e.to_string())?;
+    mjcf::validate(&m, &mjcf::ValidateOptions::design()).map_err(|e| e.to_string())?;
+    Ok(m)
 }

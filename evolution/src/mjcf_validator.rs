@@ -1,6 +1,6 @@
 //! Validation of MJCF candidates before they cost simulation time: the text parses; the model
-//! passes the loader's structural validation (every non-root hinge driven by a motor, names
-//! unique, finite numbers); it lies within the design bounds; the task accepts the robot; and a
+//! passes validation with the design rules (names unique, finite numbers, every non-root
+//! hinge/slide driven by a motor); it lies within the design bounds; the task accepts the robot; and a
 //! short stability rollout (zero controls, then seeded random ones) stays finite. The
 //! canonical XML, its hash and the structure tree come back for the accepted ones.
 
@@ -29,11 +29,8 @@ pub struct MjcfValidator {
 impl Validator for MjcfValidator {
     fn validate(&self, xml: &str) -> Result<Validated, String> {
         let parsed = codec::parse(xml).map_err(|e| format!("does not parse: {e}"))?;
-        let opts = mjcf::ValidateOptions {
-            require_motors: true,
-            ..Default::default()
-        };
-        mjcf::validate(&parsed, &opts).map_err(|e| format!("fails validation: {e}"))?;
+        mjcf::validate(&parsed, &mjcf::ValidateOptions::design())
+            .map_err(|e| format!("fails validation: {e}"))?;
         check_bounds(&parsed, &self.bounds).map_err(|e| format!("out of bounds: {e}"))?;
         let canonical = codec::write(&parsed);
         let model =

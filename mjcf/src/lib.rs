@@ -18,6 +18,7 @@ pub mod inertia;
 mod loader;
 pub mod math;
 pub mod model;
+pub mod source;
 pub mod tree;
 pub mod validate;
 mod writer;
@@ -27,6 +28,7 @@ use std::path::Path;
 
 pub use error::{Diagnostic, MjcfError};
 pub use model::*;
+pub use source::{Location, SourceLocations};
 pub use tree::{ElementRef, KinematicTree, Limb, TreeBody, element_path, structure_tree};
 pub use validate::{ValidateOptions, validate};
 

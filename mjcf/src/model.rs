@@ -58,6 +58,11 @@ pub struct Model {
     /// Elements that do not change the dynamics but are kept so the writer can re-emit them
     /// (visual, textures, materials, cameras, lights, sensors, custom, keyframes, ...).
     pub passthrough: Passthrough,
+    /// Where the elements were written (file, line, column) when the model was loaded; empty
+    /// for a model built in code. Not serialised and ignored by `==` (see
+    /// [`crate::source`]).
+    #[serde(skip)]
+    pub source: crate::source::SourceLocations,
 }
 
 /// `<compiler>` settings that survive compilation (for the writer and for reporting).
@@ -457,6 +462,10 @@ impl Model {
 
     /// Total mass of all bodies except the world (kg).
     pub fn total_mass(&self) -> f64 {
-        self.bodies.iter().skip(1).map(|b| b.mass).sum()
+        // `fold` from +0: an empty `sum` of f64 is −0, printed as "-0.0000".
+        self.bodies
+            .iter()
+            .skip(1)
+            .fold(0.0, |total, b| total + b.mass)
     }
 }

@@ -1,29 +1,36 @@
-//! Validation of a model for evolution: structure consistent (indices, addresses), names
-//! unique, sizes positive, no NaN or infinity, every hinge/slide joint below the root driven by
-//! a motor, moving bodies with mass. Every problem names the element (see
-//! [`element_path`]); all problems are reported together.
+//! Validation of a model. Always: structure consistent (indices, addresses), names unique,
+//! sizes positive, no NaN or infinity, moving bodies with mass — what every model must satisfy
+//! to be simulated, passive joints included. With [`ValidateOptions::design`] also the rules
+//! for evolvable designs: every hinge/slide joint below the root driven by a motor. Every
+//! problem names the element (see [`element_path`]) and, for a model loaded from a file or
+//! text, its file, line and column ([`crate::SourceLocations`]); all problems are reported
+//! together.
 
 use crate::error::{Diagnostic, MjcfError};
 use crate::model::*;
 use crate::tree::{ElementRef, element_path};
 
-/// Options of [`validate`].
-#[derive(Debug, Clone, PartialEq, Eq)]
+/// Options of [`validate`]. The default checks the rules every model must satisfy;
+/// [`ValidateOptions::design`] adds the rules for designs that evolution varies.
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
 pub struct ValidateOptions {
     /// Every hinge and slide joint of a non-root body (one whose parent is not the world) must
-    /// be driven by an actuator (default: true). Root joints (the free or planar root) may be
-    /// passive.
+    /// be driven by an actuator (default: false; true in [`ValidateOptions::design`]). Root
+    /// joints (the free or planar root) may be passive.
     pub require_motors: bool,
     /// Every actuator must have the name of its joint, as in the Transform2Act files
     /// (default: false).
     pub require_motor_names_match: bool,
 }
 
-impl Default for ValidateOptions {
-    fn default() -> Self {
+impl ValidateOptions {
+    /// The rules for an evolvable design: every hinge/slide below the root has a motor (a
+    /// passive joint would be a part the controller cannot use and the operators cannot
+    /// reason about).
+    pub fn design() -> Self {
         ValidateOptions {
             require_motors: true,
-            require_motor_names_match: false,
+            ..Default::default()
         }
     }
 }
@@ -36,7 +43,17 @@ struct Problems<'m> {
 impl Problems<'_> {
     fn add(&mut self, e: ElementRef, message: impl Into<String>) {
         let path = element_path(self.model, e);
-        self.push(path, message);
+        let (file, line, column) = match self.model.source.get(self.model, e) {
+            Some(l) => (l.file.to_string(), l.line, l.column),
+            None => (String::new(), 0, 0),
+        };
+        self.list.push(Diagnostic {
+            file,
+            line,
+            column,
+            path,
+            message: message.into(),
+        });
     }
     fn push(&mut self, path: String, message: impl Into<String>) {
         self.list.push(Diagnostic {

@@ -62,6 +62,15 @@ impl SourceMap {
         let Some(file) = self.files.get(pos.file as usize) else {
             return (String::new(), 0, 0);
         };
+        let (line, col) = self.line_column(pos);
+        (file.label.clone(), line, col)
+    }
+
+    /// 1-based line and column (in characters) of a position; (0, 0) for an unknown file.
+    pub fn line_column(&self, pos: Pos) -> (usize, usize) {
+        let Some(file) = self.files.get(pos.file as usize) else {
+            return (0, 0);
+        };
         let offset = (pos.offset as usize).min(file.text.len());
         let line = file.line_starts.partition_point(|&s| s <= offset);
         let start = file.line_starts[line.saturating_sub(1)];
@@ -70,7 +79,7 @@ impl SourceMap {
             .get(start..offset)
             .map_or(offset - start, |s| s.chars().count())
             + 1;
-        (file.label.clone(), line, col)
+        (line, col)
     }
 
     /// A diagnostic at a position.

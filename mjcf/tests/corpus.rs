@@ -1,6 +1,7 @@
 //! Every MJCF file of `tests/data/mjcf/` and `assets/` loads, except the ones listed in
 //! `docs/mjcf.md` as needing unsupported features, which are rejected with the expected,
-//! located error.
+//! located error. Every loaded file passes validation; the design rules refuse exactly the
+//! files with passive joints, each refusal located (file, line, column).
 
 mod common;
 
@@ -29,11 +30,7 @@ fn corpus_loads_or_is_rejected_as_documented() {
                 if !text.contains(msg) {
                     problems.push(format!("{name}: error does not mention '{msg}':\n{text}"));
                 }
-                for d in e.diagnostics() {
-                    if d.line == 0 || d.file.is_empty() {
-                        problems.push(format!("{name}: diagnostic without a location: {d}"));
-                    }
-                }
+                problems.extend(unlocated(&name, &e));
             }
         }
     }
@@ -51,6 +48,71 @@ fn loadable_corpus_passes_validation() {
         }
     }
     assert!(problems.is_empty(), "{}", problems.join("\n"));
+}
+
+/// A problem for every diagnostic of `e` without file, line and column.
+fn unlocated(name: &str, e: &mjcf::MjcfError) -> Vec<String> {
+    if e.diagnostics().is_empty() {
+        return vec![format!("{name}: error without diagnostics: {e}")];
+    }
+    e.diagnostics()
+        .iter()
+        .filter(|d| d.file.is_empty() || d.line == 0 || d.column == 0)
+        .map(|d| format!("{name}: diagnostic without a location: {d}"))
+        .collect()
+}
+
+#[test]
+fn design_rules_refuse_exactly_the_passive_joints_with_their_lines() {
+    let mut problems = Vec::new();
+    let mut refused = 0;
+    for f in loadable() {
+        let name = rel(&f);
+        let m = mjcf::parse_file(&f).unwrap();
+        let passive = PASSIVE.iter().find(|(p, _)| *p == name).map(|(_, j)| *j);
+        match (
+            mjcf::validate(&m, &mjcf::ValidateOptions::design()),
+            passive,
+        ) {
+            (Ok(()), None) => {}
+            (Ok(()), Some(_)) => problems.push(format!("{name}: passive joints accepted")),
+            (Err(e), None) => problems.push(format!("{name}: {e}")),
+            (Err(e), Some(joints)) => {
+                refused += 1;
+                problems.extend(unlocated(&name, &e));
+                let got: Vec<&str> = e.diagnostics().iter().map(|d| d.message.as_str()).collect();
+                let want: Vec<String> = joints
+                    .iter()
+                    .map(|j| {
+                        format!(
+                            "joint '{j}' has no motor (every hinge/slide below the root needs one)"
+                        )
+                    })
+                    .collect();
+                if got != want {
+                    problems.push(format!("{name}: {got:?}, expected {want:?}"));
+                }
+            }
+        }
+    }
+    assert!(problems.is_empty(), "{}", problems.join("\n"));
+    assert_eq!(refused, PASSIVE.len());
+}
+
+#[test]
+fn passive_joint_refusal_points_at_the_joint_element() {
+    let m = mjcf::parse_file(data().join("gymnasium/inverted_pendulum.xml")).unwrap();
+    let e = mjcf::validate(&m, &mjcf::ValidateOptions::design()).unwrap_err();
+    let d = &e.diagnostics()[0];
+    // line 18: `\t\t\t\t<joint axis="0 1 0" name="hinge" .../>`, the start tag after four tabs
+    assert_eq!((d.line, d.column), (18, 5), "{d}");
+    assert!(d.file.ends_with("gymnasium/inverted_pendulum.xml"), "{d}");
+    assert_eq!(d.path, "worldbody/body[cart]/body[pole]/joint[hinge]");
+    // an edit that renames the joint makes the location stale: it is dropped, not misplaced
+    let mut edited = m.clone();
+    edited.joints[1].name = "renamed".into();
+    let e = mjcf::validate(&edited, &mjcf::ValidateOptions::design()).unwrap_err();
+    assert_eq!(e.diagnostics()[0].line, 0, "{e}");
 }
 
 #[test]

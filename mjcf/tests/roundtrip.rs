@@ -116,11 +116,19 @@ fn recompile_reports_validation_errors_with_element_paths() {
         err.contains("size[0] of a capsule geom must be positive"),
         "{err}"
     );
+    // a passive joint is valid MJCF; only the design rules refuse it, at the recompiled
+    // text's line
     let mut e = m;
     e.actuators.pop();
-    let err = e.recompile().unwrap_err().to_string();
+    let r = e.recompile().unwrap();
+    let err = mjcf::validate(&r, &mjcf::ValidateOptions::design()).unwrap_err();
+    let d = &err.diagnostics()[0];
     assert!(
-        err.contains("joint[foot_joint]") && err.contains("has no motor"),
+        d.path.ends_with("joint[foot_joint]") && d.message.contains("has no motor"),
+        "{err}"
+    );
+    assert!(
+        d.file == "<recompile hopper>" && d.line > 0 && d.column > 0,
         "{err}"
     );
 }

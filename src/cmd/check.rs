@@ -1,9 +1,18 @@
 //! `morphogen check FILE...`: loads and validates MJCF files, one line per file (OK with a
-//! summary, or the located error); exit status 1 if any file failed.
+//! summary, or the located error); exit status 1 if any file failed. With `--design TASK` the
+//! files are also checked as evolvable designs of that task.
 
 use std::io::Write as _;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
+use std::sync::Arc;
+
+use evolution::bounds::DesignBounds;
+use evolution::config::ValidationConfig;
+use evolution::mjcf_validator::MjcfValidator;
+use evolution::tasks::BuiltinTask;
+use evolution::validate::Validator as _;
+use physics::{Backend, TaskKind};
 
 /// Arguments of `morphogen check`.
 #[derive(clap::Args)]
@@ -14,25 +23,53 @@ pub struct Args {
     /// Print one JSON object per file instead of text.
     #[arg(long)]
     pub json: bool,
-    /// Only load the files; skip the validation evolution relies on (every hinge/slide joint
-    /// below the root driven by a motor, unique names, positive sizes, no NaN).
-    #[arg(long)]
+    /// Only load the files; skip validation (unique names, positive sizes, no NaN, moving
+    /// bodies with mass).
+    #[arg(long, conflicts_with = "design")]
     pub no_validate: bool,
+    /// Also check each file as an evolvable design of this task, as evolution does: every
+    /// hinge/slide joint below the root driven by a motor, the task's design bounds, the task
+    /// accepts the robot, and a short stability rollout. Plain MJCF (passive joints included)
+    /// passes without this flag.
+    #[arg(long, value_name = "TASK")]
+    pub design: Option<TaskKind>,
+}
+
+/// The design validator of `--design TASK`.
+struct DesignCheck {
+    task: TaskKind,
+    validator: MjcfValidator,
+}
+
+/// Why a file failed.
+enum Failure {
+    /// The loader or the validator refused it (located diagnostics).
+    Mjcf(mjcf::MjcfError),
+    /// The design validator refused it (bounds, task, stability: whole-design properties).
+    Design(String),
 }
 
 /// Runs the subcommand.
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
+    let design = match args.design {
+        Some(task) => Some(DesignCheck {
+            task,
+            validator: MjcfValidator {
+                tasks: Arc::new(
+                    BuiltinTask::new(task.name(), Backend::Articulated)
+                        .map_err(anyhow::Error::msg)?,
+                ),
+                bounds: DesignBounds::for_task(task.name()),
+                stability_steps: ValidationConfig::default().stability_steps,
+            },
+        }),
+        None => None,
+    };
     let mut out = std::io::stdout().lock();
     let mut failed = 0;
     for file in &args.files {
         let label = file.display().to_string();
-        let result = mjcf::parse_file(file).and_then(|m| {
-            if !args.no_validate {
-                mjcf::validate(&m, &mjcf::ValidateOptions::default())?;
-            }
-            Ok(m)
-        });
-        match result {
+        match check(file, &label, !args.no_validate, design.as_ref()) {
             Ok(m) => {
                 let summary = Summary::of(&m);
                 if args.json {
@@ -60,45 +97,10 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             Err(e) => {
                 failed += 1;
                 if args.json {
-                    let errors: Vec<serde_json::Value> = match &e {
-                        mjcf::MjcfError::Io { .. } => vec![serde_json::json!({
-                            "file": label, "line": 0, "column": 0, "path": "", "message": e.to_string(),
-                        })],
-                        mjcf::MjcfError::Invalid(list) => list
-                            .iter()
-                            .map(|d| {
-                                let file = if d.file.is_empty() {
-                                    label.clone()
-                                } else {
-                                    d.file.clone()
-                                };
-                                serde_json::json!({
-                                    "file": file, "line": d.line, "column": d.column,
-                                    "path": d.path, "message": d.message,
-                                })
-                            })
-                            .collect(),
-                    };
-                    let v = serde_json::json!({ "file": label, "ok": false, "errors": errors });
+                    let v = serde_json::json!({ "file": label, "ok": false, "errors": errors_json(&e, &label) });
                     writeln!(out, "{v}")?;
                 } else {
-                    // One line per file: the problems joined; validation problems (which have
-                    // no source position) are prefixed with the file.
-                    let text = match &e {
-                        mjcf::MjcfError::Invalid(list) => list
-                            .iter()
-                            .map(|d| {
-                                if d.file.is_empty() {
-                                    format!("{label}: {d}")
-                                } else {
-                                    d.to_string()
-                                }
-                            })
-                            .collect::<Vec<_>>()
-                            .join("; "),
-                        other => other.to_string(),
-                    };
-                    writeln!(out, "FAIL {text}")?;
+                    writeln!(out, "FAIL {}", error_text(&e, &label))?;
                 }
             }
         }
@@ -109,6 +111,83 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     } else {
         ExitCode::SUCCESS
     })
+}
+
+/// Loads `file`, validates it (unless `validate` is false) and, with `design`, checks it as a
+/// design: the design rules first (located), then the design validator on the file's text.
+fn check(
+    file: &Path,
+    label: &str,
+    validate: bool,
+    design: Option<&DesignCheck>,
+) -> Result<mjcf::Model, Failure> {
+    let m = mjcf::parse_file(file).map_err(Failure::Mjcf)?;
+    if !validate {
+        return Ok(m);
+    }
+    let opts = if design.is_some() {
+        mjcf::ValidateOptions::design()
+    } else {
+        mjcf::ValidateOptions::default()
+    };
+    mjcf::validate(&m, &opts).map_err(Failure::Mjcf)?;
+    if let Some(d) = design {
+        let text = std::fs::read_to_string(file).map_err(|source| {
+            Failure::Mjcf(mjcf::MjcfError::Io {
+                path: label.to_string(),
+                source,
+            })
+        })?;
+        // The validator reads designs as self-contained text labelled `<design>`: name the
+        // file instead (the text is the file's, so lines and columns are the file's).
+        d.validator.validate(&text).map_err(|e| {
+            let reason = e.replace("<design>", label);
+            Failure::Design(format!("not a valid {} design: {reason}", d.task))
+        })?;
+    }
+    Ok(m)
+}
+
+/// One line: the problems joined by `; `.
+fn error_text(e: &Failure, label: &str) -> String {
+    match e {
+        Failure::Mjcf(mjcf::MjcfError::Invalid(list)) => list
+            .iter()
+            .map(|d| {
+                if d.file.is_empty() {
+                    format!("{label}: {d}")
+                } else {
+                    d.to_string()
+                }
+            })
+            .collect::<Vec<_>>()
+            .join("; "),
+        Failure::Mjcf(other) => other.to_string(),
+        Failure::Design(reason) => format!("{label}: {reason}"),
+    }
+}
+
+/// The problems as JSON objects (file, line, column, path, message).
+fn errors_json(e: &Failure, label: &str) -> Vec<serde_json::Value> {
+    let whole = |message: String| {
+        vec![serde_json::json!({
+            "file": label, "line": 0, "column": 0, "path": "", "message": message,
+        })]
+    };
+    match e {
+        Failure::Mjcf(mjcf::MjcfError::Invalid(list)) => list
+            .iter()
+            .map(|d| {
+                let file = if d.file.is_empty() { label } else { &d.file };
+                serde_json::json!({
+                    "file": file, "line": d.line, "column": d.column,
+                    "path": d.path, "message": d.message,
+                })
+            })
+            .collect(),
+        Failure::Mjcf(other) => whole(other.to_string()),
+        Failure::Design(reason) => whole(reason.clone()),
+    }
 }
 
 struct Summary {

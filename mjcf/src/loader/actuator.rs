@@ -189,6 +189,7 @@ impl<'c, 'a> Builder<'c, 'a> {
         let ctrllimited = resolve_limit(&r, "ctrl", ctrl_lim, ctrlrange, auto);
         let forcelimited = resolve_limit(&r, "force", force_lim, forcerange, auto);
         r.finish();
+        self.actuator_pos.push(elem.pos);
         self.model.actuators.push(Actuator {
             name,
             kind: if is_motor {

@@ -240,6 +240,7 @@ impl<'c, 'a> Builder<'c, 'a> {
             self.hfield_ids
                 .insert(name.clone(), self.model.hfields.len());
         }
+        self.hfield_pos.push(elem.pos);
         self.model.hfields.push(HField {
             name,
             size,

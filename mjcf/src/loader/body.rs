@@ -787,6 +787,7 @@ impl<'c, 'a> Builder<'c, 'a> {
         }
         r.finish();
         let id = self.model.sites.len();
+        self.site_pos.push(elem.pos);
         self.model.sites.push(Site {
             name,
             body,

@@ -73,6 +73,12 @@ pub(crate) struct Builder<'c, 'a> {
     pub joint_src: Vec<(crate::xml::Pos, String)>,
     /// Per geom: position and path.
     pub geom_src: Vec<(crate::xml::Pos, String)>,
+    /// Per site: position.
+    pub site_pos: Vec<crate::xml::Pos>,
+    /// Per actuator: position.
+    pub actuator_pos: Vec<crate::xml::Pos>,
+    /// Per height field: position.
+    pub hfield_pos: Vec<crate::xml::Pos>,
     /// Height fields by name.
     pub hfield_ids: HashMap<String, usize>,
     /// `<compiler>` attributes kept for the writer (directories etc.).
@@ -107,6 +113,9 @@ pub(crate) fn compile(
         body_src: vec![(root.pos, "worldbody".into())],
         joint_src: Vec::new(),
         geom_src: Vec::new(),
+        site_pos: Vec::new(),
+        actuator_pos: Vec::new(),
+        hfield_pos: Vec::new(),
         hfield_ids: HashMap::new(),
         compiler_passthrough: Vec::new(),
         option_passthrough: Vec::new(),
@@ -117,7 +126,16 @@ pub(crate) fn compile(
         keyframes: Vec::new(),
     };
     b.run(root);
-    let model = b.model;
+    let positions: crate::source::Positions = [
+        b.body_src.iter().map(|(p, _)| *p).collect(),
+        b.joint_src.iter().map(|(p, _)| *p).collect(),
+        b.geom_src.iter().map(|(p, _)| *p).collect(),
+        b.site_pos,
+        b.actuator_pos,
+        b.hfield_pos,
+    ];
+    let mut model = b.model;
+    model.source = crate::source::SourceLocations::from_loader(&model, sources, &positions);
     let mut errors = ctx.diags.into_inner();
     // Document order (some checks run at the end).
     let file_index = |label: &str| sources.files.iter().position(|f| f.label == label);
@@ -169,6 +187,7 @@ pub(crate) fn empty_model() -> Model {
             body_extras: vec![Vec::new()],
             ..Passthrough::default()
         },
+        source: Default::default(),
     }
 }
 

@@ -81,6 +81,17 @@ pub const REJECTED: &[(&str, &str)] = &[
     ),
 ];
 
+/// Loadable files with passive joints (hinges no motor drives): valid MJCF, refused only by the
+/// design rules (`ValidateOptions::design`), once per passive joint (relative name, joints).
+pub const PASSIVE: &[(&str, &[&str])] = &[
+    ("dm_control/cartpole.xml", &["hinge_1"]),
+    (
+        "gymnasium/inverted_double_pendulum.xml",
+        &["hinge", "hinge2"],
+    ),
+    ("gymnasium/inverted_pendulum.xml", &["hinge"]),
+];
+
 /// The expected rejection message of a file, if it is one of [`REJECTED`].
 pub fn expected_rejection(path: &Path) -> Option<&'static str> {
     let r = rel(path);

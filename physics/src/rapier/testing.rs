@@ -53,6 +53,7 @@ impl ModelBuilder {
                 nu: 0,
                 qpos0: vec![],
                 passthrough: Passthrough::default(),
+                source: Default::default(),
             },
         }
     }
