@@ -1,7 +1,8 @@
 //! Both backends against every MuJoCo reference rollout in `tests/data/reference/` through the
 //! backend-neutral cross-check (`physics::crosscheck`, `morphogen crosscheck --backend B`), with
 //! its per-backend tolerance table (`physics::crosscheck::TOLERANCES`; rapier's misses and their
-//! causes: `docs/fidelity.md`). Filter by backend: `--test crosscheck_references articulated`.
+//! causes: `docs/fidelity.md`). `g_double_pendulum_passive` has passive hinges (one motor for
+//! three joints). Filter by backend: `--test crosscheck_references articulated`.
 
 use std::path::PathBuf;
 
@@ -52,5 +53,6 @@ references!(
     b_chain3_torque,
     c_hopper_zero,
     e_swimmer_wave,
-    f_ant_zero
+    f_ant_zero,
+    g_double_pendulum_passive
 );
