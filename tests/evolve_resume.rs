@@ -1,5 +1,7 @@
 //! `morphogen evolve` end to end on the real pipeline (MJCF, articulated physics, PPO) with a
-//! tiny budget: a run killed with SIGKILL in the middle of a generation and resumed with
+//! tiny budget: the same seed twice gives the same run (every candidate of `individuals.jsonl`
+//! with the same design and fitness: the README's reproducibility statement, on one machine
+//! and build); a run killed with SIGKILL in the middle of a generation and resumed with
 //! `--resume` ends with exactly the candidates and final population of an uninterrupted run
 //! with the same seed, and never re-adds the seed designs.
 
@@ -82,7 +84,7 @@ fn checkpointed_generation(dir: &Path) -> Option<u64> {
 }
 
 #[test]
-fn sigkill_then_resume_gives_the_uninterrupted_run() {
+fn the_same_seed_gives_the_same_run_and_sigkill_then_resume_gives_it_too() {
     let root = scratch("evolve-resume");
     let config = root.join("config.json");
     std::fs::write(&config, CONFIG).unwrap();
@@ -99,6 +101,32 @@ fn sigkill_then_resume_gives_the_uninterrupted_run() {
     assert!(stdout.contains("results in"), "{stdout}");
     let pi0 = root.join("pi0.ckpt");
     copy_dir(&full.join("policies/pi0.ckpt"), &pi0);
+
+    // the same command again, π0 trained again: the same run, candidate for candidate
+    let again = root.join("again");
+    let out = evolve(&again, &config, None).output().unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let (first, second) = (candidates(&full), candidates(&again));
+    let scored = first.iter().filter(|v| v["fitness"].is_f64()).count();
+    assert!(scored >= 5, "only {scored} candidates have a fitness");
+    assert_eq!(
+        first.len(),
+        second.len(),
+        "same seed, different candidate counts"
+    );
+    for (x, y) in first.iter().zip(&second) {
+        assert_eq!(
+            (&x["xml_hash"], &x["stage1"], &x["stage2"], &x["fitness"]),
+            (&y["xml_hash"], &y["stage1"], &y["stage2"], &y["fitness"]),
+            "same seed, candidate {} differs",
+            x["id"]
+        );
+        assert_eq!(x, y, "same seed, candidate {} differs", x["id"]);
+    }
 
     // the same run with π0 loaded instead of trained must be the same run
     let reference = root.join("reference");
