@@ -33,6 +33,8 @@ enum Command {
     Train(cmd::train::Args),
     /// Evaluate a trained controller.
     Eval(cmd::eval::Args),
+    /// Run a trained controller in real MuJoCo beside our simulator (needs MORPHOGEN_PYTHON).
+    ReplayMujoco(cmd::replay_mujoco::Args),
     /// Tree edit distance between two robots, or between bracket-notation trees on stdin.
     Ted(cmd::ted::Args),
     /// Pairwise structural (TED) and parameter (JSD) diversity of a set of robots.
@@ -52,6 +54,10 @@ enum Command {
 fn main() -> ExitCode {
     restore_default_sigpipe();
     let cli = Cli::parse();
+    // a worker keeps the default actions (it is killed with its group) and its threads for work
+    if !matches!(&cli.command, Command::Evolve(args) if args.is_worker()) {
+        stop_workers_on_interrupt();
+    }
     let result = match cli.command {
         Command::Check(args) => cmd::check::run(args),
         Command::Canon(args) => cmd::canon::run(args),
@@ -61,6 +67,7 @@ fn main() -> ExitCode {
         Command::Rollout(args) => cmd::rollout::run(args),
         Command::Train(args) => cmd::train::run(args),
         Command::Eval(args) => cmd::eval::run(args),
+        Command::ReplayMujoco(args) => cmd::replay_mujoco::run(args),
         Command::Ted(args) => cmd::ted::run(args),
         Command::Diversity(args) => cmd::diversity::run(args),
         Command::Evolve(args) => cmd::evolve::run(args),
@@ -90,6 +97,36 @@ fn restore_default_sigpipe() {
     // SIGPIPE has no other effect on the process.
     unsafe {
         libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+    }
+}
+
+/// Ctrl-C (SIGINT), SIGTERM and SIGHUP stop this process's workers before it exits: local
+/// evaluation workers lead their own process groups (so a timeout can kill what they started),
+/// so the terminal's SIGINT does not reach them, and cluster jobs live outside the machine.
+/// A thread waits for the signal, kills every worker group and cancels the run's cluster jobs
+/// ([`evolution::evaluate::process::interrupt`]), then exits with 128 + the signal number as
+/// the default action would. A run directory is consistent at every moment (checkpoints are
+/// atomic), so `--resume` continues from the last finished generation.
+fn stop_workers_on_interrupt() {
+    #[cfg(unix)]
+    {
+        use signal_hook::consts::{SIGHUP, SIGINT, SIGTERM};
+        // the handlers are installed by the thread that waits for them: if either cannot be
+        // had, the default actions stay (and the kernel's death signal still ends workers)
+        let waiter = std::thread::Builder::new()
+            .name("signals".into())
+            .spawn(|| {
+                let Ok(mut signals) =
+                    signal_hook::iterator::Signals::new([SIGINT, SIGTERM, SIGHUP])
+                else {
+                    return;
+                };
+                if let Some(sig) = signals.forever().next() {
+                    evolution::evaluate::process::interrupt();
+                    std::process::exit(128 + sig);
+                }
+            });
+        drop(waiter);
     }
 }
 

@@ -2,7 +2,8 @@
 //! rejection with its stderr, garbage output is a rejection, and a well-behaved worker's answer
 //! comes through. The workers are real processes (`sh`).
 
-use std::path::PathBuf;
+mod common;
+
 use std::time::{Duration, Instant};
 
 use evolution::evaluate::subprocess::SubprocessEvaluator;
@@ -10,28 +11,17 @@ use evolution::evaluate::worker::WorkerResponse;
 use evolution::evaluate::{EvalRequest, EvalResult, Evaluator};
 
 fn request() -> EvalRequest {
-    EvalRequest {
-        id: 1,
-        task: "hopper".into(),
-        backend: physics::Backend::Articulated,
-        xml: "<mujoco/>".into(),
-        parent_policy: None,
-        parent_fitness: None,
-        stage1_threshold: 0.3,
-        finetune_steps: 10,
-        episodes: 1,
-        horizon: 10,
-        policy_out: PathBuf::from("/nonexistent/p"),
-        seed: 1,
-    }
+    common::scripted_request(1)
 }
 
 fn sh(script: &str, timeout: f64) -> SubprocessEvaluator {
     SubprocessEvaluator {
-        program: "sh".into(),
-        args: vec!["-c".into(), script.into()],
-        timeout: Duration::from_secs_f64(timeout),
         pretrain_timeout: Some(Duration::from_secs_f64(timeout)),
+        ..SubprocessEvaluator::local(
+            "sh",
+            vec!["-c".into(), script.into()],
+            Duration::from_secs_f64(timeout),
+        )
     }
 }
 
@@ -87,15 +77,10 @@ fn a_well_behaved_worker_answers() {
 
 #[test]
 fn a_missing_worker_program_is_a_rejection() {
-    let e = SubprocessEvaluator {
-        program: "/nonexistent/worker".into(),
-        args: vec![],
-        timeout: Duration::from_secs(1),
-        pretrain_timeout: None,
-    }
-    .evaluate(&request())
-    .error
-    .unwrap();
+    let e = SubprocessEvaluator::local("/nonexistent/worker", vec![], Duration::from_secs(1))
+        .evaluate(&request())
+        .error
+        .unwrap();
     assert!(e.contains("cannot start worker"), "{e}");
 }
 

@@ -1,7 +1,7 @@
 //! Both backends against every MuJoCo reference rollout in `tests/data/reference/` through the
 //! backend-neutral cross-check (`physics::crosscheck`, `morphogen crosscheck --backend B`), with
 //! its per-backend tolerance table (`physics::crosscheck::TOLERANCES`; rapier's misses and their
-//! causes: `docs/fidelity.md`). `g_double_pendulum_passive` has passive hinges (one motor for
+//! causes: `docs/fidelity.md`). `r_double_pendulum_passive` has passive hinges (one motor for
 //! three joints). Filter by backend: `--test crosscheck_references articulated`.
 
 use std::path::PathBuf;
@@ -39,6 +39,7 @@ macro_rules! references {
                 super::check(stringify!($reference), physics::Backend::Articulated);
             })*
         }
+        #[cfg(feature = "rapier")]
         mod rapier {
             $(#[test]
             fn $reference() {
@@ -54,5 +55,16 @@ references!(
     c_hopper_zero,
     e_swimmer_wave,
     f_ant_zero,
-    g_double_pendulum_passive
+    g_hopper_sine,
+    h_hopper_random,
+    i_walker_sine,
+    j_walker_random,
+    k_ant_gait,
+    l_tree15_random,
+    m_gap_sine,
+    n_capsule_box,
+    o_box_box,
+    p_cylinder_pairs,
+    q_ellipsoid_pairs,
+    r_double_pendulum_passive,
 );

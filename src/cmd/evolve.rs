@@ -21,11 +21,18 @@ pub struct Args {
     inner: Box<EvolveArgs>,
 }
 
+impl Args {
+    /// Whether this process is an evaluation worker (`--eval-worker`), not an engine.
+    pub fn is_worker(&self) -> bool {
+        self.inner.eval_worker.is_some()
+    }
+}
+
 /// The flags of `morphogen evolve`.
 #[derive(clap::Args)]
 pub struct EvolveArgs {
     /// Task: hopper, ant, swimmer or gap (not needed with --resume).
-    pub task: Option<String>,
+    pub task: Option<tasks::TaskKind>,
     /// Variation operator: builtin (default), blind (NGE), rgs (random graph search) or llm.
     #[arg(long)]
     pub operator: Option<OperatorKind>,
@@ -83,6 +90,13 @@ pub struct EvolveArgs {
     /// The llm operator's server, model and prompts.
     #[command(flatten)]
     pub llm: super::llm_args::LlmArgs,
+    /// End with the best design and its policy run in real MuJoCo beside our simulator
+    /// (needs MORPHOGEN_PYTHON; written to mujoco_check.json, shown by `morphogen report`).
+    #[arg(long)]
+    pub verify_mujoco: bool,
+    /// Episodes of the --verify-mujoco check on each simulator.
+    #[arg(long, default_value_t = 10, requires = "verify_mujoco")]
+    pub verify_episodes: usize,
     /// No progress bar.
     #[arg(long, short)]
     pub quiet: bool,
@@ -161,8 +175,8 @@ fn config_from_args(args: &EvolveArgs) -> anyhow::Result<EvolutionConfig> {
         Some(p) => EvolutionConfig::from_file(p)?,
         None => EvolutionConfig::default(),
     };
-    if let Some(t) = &args.task {
-        c.task = t.clone();
+    if let Some(t) = args.task {
+        c.task = t.into();
     } else if args.config.is_none() {
         anyhow::bail!("give a TASK (hopper, ant, swimmer or gap), --config FILE, or --resume DIR");
     }
@@ -195,7 +209,7 @@ fn config_from_args(args: &EvolveArgs) -> anyhow::Result<EvolutionConfig> {
 /// Serves one worker request (the engine's subprocess evaluator starts us like this).
 fn serve_worker(config_path: &Path) -> anyhow::Result<ExitCode> {
     let config = EvolutionConfig::from_file(config_path)?;
-    let evaluator = setup::rl_evaluator(&config);
+    let evaluator = setup::rl_evaluator(&config)?;
     evolution::evaluate::worker::serve(
         &evaluator,
         std::io::stdin().lock(),
@@ -225,12 +239,21 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             ],
         ))
     };
+    // fail before a long run, not after it
+    let mujoco_python = if args.verify_mujoco {
+        if args.verify_episodes == 0 {
+            anyhow::bail!("--verify-episodes must be at least 1");
+        }
+        Some(super::replay_mujoco::mujoco_python()?)
+    } else {
+        None
+    };
     let bar = Bar::new(args.quiet);
     let source_root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let mut engine = if let Some(dir) = &args.resume {
         let (_, stored, _) = evolution::rundir::RunDir::open(dir)
             .with_context(|| format!("opening {}", dir.display()))?;
-        let mut parts = setup::components(&stored, setup::evaluator(&stored, worker_for(dir)))?;
+        let mut parts = setup::components(&stored, setup::evaluator(&stored, worker_for(dir))?)?;
         if stored.operator == OperatorKind::Llm {
             evolution::llm_operators::install(&stored, dir, &mut parts)?;
         }
@@ -243,7 +266,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
                 config.task, config.operator, config.seed
             ))
         });
-        let mut parts = setup::components(&config, setup::evaluator(&config, worker_for(&out)))?;
+        let mut parts = setup::components(&config, setup::evaluator(&config, worker_for(&out))?)?;
         if config.operator == OperatorKind::Llm {
             evolution::llm_operators::install(&config, &out, &mut parts)?;
         }
@@ -303,10 +326,59 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             t.reasoning_tokens
         );
     }
+    if let (Some(python), Some(best)) = (&mujoco_python, &state.best) {
+        let check = verify_in_mujoco(&engine, best, args.verify_episodes, python)?;
+        let r = &check.replay;
+        println!(
+            "best design in MuJoCo ({} episodes): return {:.1} vs ours {:.1} ({:.1} %), distance {:.3} m vs ours {:.3} m; {dir}/{}",
+            r.episodes,
+            r.mujoco.return_mean,
+            r.ours.return_mean,
+            100.0 * r.return_ratio,
+            r.mujoco.distance_mean,
+            r.ours.distance_mean,
+            rl::mujoco::CHECK_FILE
+        );
+    }
     println!("results in {dir}/: best.xml, individuals.jsonl, generations.csv, best/, policies/");
     println!(
         "continue with: morphogen evolve --resume {dir} --generations {}",
         state.generation + 5
     );
     Ok(ExitCode::SUCCESS)
+}
+
+/// Runs the best design's policy in MuJoCo and in our simulator (the run's task, backend and
+/// horizon) and writes the comparison to the run directory.
+fn verify_in_mujoco(
+    engine: &Engine,
+    best: &evolution::Individual,
+    episodes: usize,
+    python: &Path,
+) -> anyhow::Result<rl::mujoco::MujocoCheck> {
+    let config = engine.config();
+    let rel = best
+        .policy
+        .as_ref()
+        .with_context(|| format!("the best design (individual {}) has no policy", best.id))?;
+    let ckpt_dir = engine.dir().abs(rel);
+    let ckpt = rl::Checkpoint::load(&ckpt_dir)
+        .with_context(|| format!("loading the best design's policy {}", ckpt_dir.display()))?;
+    let model = evolution::codec::parse(&best.xml)
+        .map_err(|e| anyhow::anyhow!("the best design does not parse: {e}"))?;
+    let factory = evolution::setup::task_factory(config)?;
+    let robot = rl::RobotSetup::new(factory, std::sync::Arc::new(model));
+    let spec = robot.tasks(1)?.remove(0).spec().clone();
+    let policy = ckpt.policy_for(&spec, &best.xml_hash)?;
+    let replay = rl::mujoco::replay_mujoco(&policy, &robot, episodes, config.seed, python)
+        .context("running the best design in MuJoCo")?;
+    let check = rl::mujoco::MujocoCheck {
+        individual: best.id,
+        fitness: best.fitness,
+        replay,
+    };
+    let path = engine.dir().root().join(rl::mujoco::CHECK_FILE);
+    evolution::rundir::write_atomic(&path, &serde_json::to_vec_pretty(&check)?)
+        .with_context(|| format!("writing {}", path.display()))?;
+    Ok(check)
 }

@@ -8,7 +8,7 @@
 //! `cargo test`,
 //!
 //! ```text
-//! SKIPPED: real MuJoCo: MORPHOGEN_PYTHON is unset (pip install mujoco==4.0.1 numpy, then set MORPHOGEN_PYTHON to that python)
+//! SKIPPED: real MuJoCo: MORPHOGEN_PYTHON is unset (pip install -r .ci/requirements.txt (mujoco==4.0.1), then set MORPHOGEN_PYTHON to that python)
 //! ```
 //!
 //! and returns — except under CI (`CI` set to anything but empty, `0` or `false`), where a
@@ -25,17 +25,14 @@
 //! For a program without its own finder here, look it up and pass the outcome to [`require`]:
 //!
 //! ```no_run
-//! let Some(sbatch) = testkit::require(
-//!     testkit::program("sbatch"),
-//!     "Slurm",
-//!     "install slurm-wlm and start slurmctld and slurmd",
-//! ) else {
+//! let Some(gdb) = testkit::require(testkit::program("gdb"), "gdb", "apt-get install gdb") else {
 //!     return;
 //! };
 //! ```
 //!
 //! The variables read here: `CI`, `MORPHOGEN_PYTHON` (a Python with the packages a test needs),
-//! `MORPHOGEN_SMOLLM2_GGUF`, `MORPHOGEN_CHROMIUM` (the browser; `none` hides it), `PATH`.
+//! `MORPHOGEN_SMOLLM2_GGUF`, `MORPHOGEN_CHROMIUM` (the browser; `none` hides it),
+//! `MORPHOGEN_SLURM` (set by `tests/slurm/setup.sh` when its cluster is up), `PATH`.
 
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
@@ -68,7 +65,7 @@ pub fn require<T>(found: Result<T, String>, what: &str, how: &str) -> Option<T> 
 
 /// How to provide MuJoCo (the text of the SKIPPED line).
 pub const HOW_MUJOCO: &str =
-    "pip install mujoco==4.0.1 numpy, then set MORPHOGEN_PYTHON to that python";
+    "pip install -r .ci/requirements.txt (mujoco==4.0.1), then set MORPHOGEN_PYTHON to that python";
 /// How to provide the llama.cpp server and its test models.
 pub const HOW_LLAMA_CPP: &str = "eval \"$(bash tests/llm/setup.sh)\"";
 /// How to provide headless Chromium.
@@ -108,6 +105,30 @@ pub fn smollm2_gguf(python: &Path) -> Option<PathBuf> {
         }
     });
     require(found, "SmolLM2-135M", HOW_LLAMA_CPP)
+}
+
+/// How to provide the one-node Slurm cluster.
+pub const HOW_SLURM: &str = "eval \"$(bash tests/slurm/setup.sh)\" starts one";
+
+/// Whether the Slurm cluster of `tests/slurm/setup.sh` is up: `MORPHOGEN_SLURM` is set and
+/// `sinfo` answers. `Some(())` when it is, else the SKIPPED line (or, under CI, a failure).
+pub fn slurm() -> Option<()> {
+    let found = if std::env::var_os("MORPHOGEN_SLURM").is_none_or(|v| v.is_empty()) {
+        Err("MORPHOGEN_SLURM is unset".to_string())
+    } else {
+        match Command::new("sinfo")
+            .arg("-h")
+            .stdin(Stdio::null())
+            .stdout(Stdio::null())
+            .stderr(Stdio::null())
+            .status()
+        {
+            Ok(s) if s.success() => Ok(()),
+            Ok(s) => Err(format!("`sinfo -h` failed ({s})")),
+            Err(e) => Err(format!("`sinfo` cannot be run: {e}")),
+        }
+    };
+    require(found, "Slurm cluster", HOW_SLURM)
 }
 
 /// Headless Chromium: `MORPHOGEN_CHROMIUM` if set (`none` = no browser), else `chromium` or

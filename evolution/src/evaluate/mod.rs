@@ -4,13 +4,16 @@
 //! evaluation can run in this thread ([`Evaluator`] implementations), in a killable child
 //! process ([`subprocess::SubprocessEvaluator`]), or later on another machine.
 
+pub mod executor;
 pub mod pool;
+pub mod process;
+pub mod slurm;
 pub mod subprocess;
 pub mod worker;
 
 use std::path::PathBuf;
 
-use physics::Backend;
+use tasks::TaskId;
 
 use crate::stats::RolloutStats;
 
@@ -19,10 +22,8 @@ use crate::stats::RolloutStats;
 pub struct EvalRequest {
     /// Individual id (for logs).
     pub id: u64,
-    /// Task name.
-    pub task: String,
-    /// Physics backend.
-    pub backend: Backend,
+    /// The task (an evaluator refuses a request for another task than its own).
+    pub task: TaskId,
     /// The design (canonical XML).
     pub xml: String,
     /// The policy stage 1 runs zero-shot and stage 2 fine-tunes (the parent's, or π0).
@@ -33,10 +34,8 @@ pub struct EvalRequest {
     pub stage1_threshold: f64,
     /// Fine-tuning steps of stage 2.
     pub finetune_steps: u64,
-    /// Evaluation episodes per score.
+    /// Evaluation episodes per score (each as long as the evaluator's task's horizon).
     pub episodes: usize,
-    /// Control steps per episode.
-    pub horizon: usize,
     /// Where to write the fine-tuned policy.
     pub policy_out: PathBuf,
     /// Seed of all randomness in this evaluation.
@@ -78,10 +77,8 @@ impl EvalResult {
 /// Training the base controller π0 on the seed designs.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct PretrainRequest {
-    /// Task name.
-    pub task: String,
-    /// Physics backend.
-    pub backend: Backend,
+    /// The task.
+    pub task: TaskId,
     /// Seed designs (canonical XML).
     pub seeds: Vec<String>,
     /// Training environment steps.
@@ -100,6 +97,23 @@ pub trait Evaluator: Send + Sync {
     fn pretrain(&self, req: &PretrainRequest) -> Result<PathBuf, String>;
     /// Evaluates one candidate.
     fn evaluate(&self, req: &EvalRequest) -> EvalResult;
+    /// Evaluates a whole generation, results in request order, calling `done` after each
+    /// evaluation (from any thread). `workers` is `evaluation.workers`: at most this many at
+    /// once, 0 for the evaluator's default. Default: [`pool::evaluate_all`] in this process,
+    /// one per core for 0.
+    fn evaluate_batch(
+        &self,
+        requests: &[EvalRequest],
+        workers: usize,
+        done: &(dyn Fn() + Sync),
+    ) -> Vec<EvalResult> {
+        let workers = if workers > 0 {
+            workers
+        } else {
+            std::thread::available_parallelism().map_or(1, |n| n.get())
+        };
+        pool::evaluate_all(self, requests, workers, done)
+    }
 }
 
 /// The two-stage rule shared by evaluators (§4.2): whether a child with stage-1 score

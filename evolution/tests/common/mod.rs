@@ -246,7 +246,7 @@ pub fn seeds() -> Vec<SeedDesign> {
 
 pub fn config(seed: u64, generations: u32) -> EvolutionConfig {
     let mut c = EvolutionConfig {
-        task: "vector".into(),
+        task: "vector".parse().unwrap(),
         seed,
         islands: 3,
         island_size: 4,
@@ -265,6 +265,22 @@ pub fn temp_dir(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("morphogen-evo-{name}-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&d);
     d
+}
+
+/// An evaluation request for tests whose workers are scripts (they never read it closely).
+pub fn scripted_request(id: u64) -> EvalRequest {
+    EvalRequest {
+        id,
+        task: tasks::TaskKind::Hopper.into(),
+        xml: "<mujoco/>".into(),
+        parent_policy: None,
+        parent_fitness: None,
+        stage1_threshold: 0.3,
+        finetune_steps: 10,
+        episodes: 1,
+        policy_out: PathBuf::from("/nonexistent/p"),
+        seed: 1,
+    }
 }
 
 /// An individual without its wall-clock timings (for comparing runs).
