@@ -10,9 +10,9 @@ use std::sync::Arc;
 use evolution::bounds::DesignBounds;
 use evolution::config::ValidationConfig;
 use evolution::mjcf_validator::MjcfValidator;
-use evolution::tasks::BuiltinTask;
 use evolution::validate::Validator as _;
-use physics::{Backend, TaskKind};
+use physics::Backend;
+use tasks::{BuiltinTask, TaskId, TaskKind};
 
 /// Arguments of `morphogen check`.
 #[derive(clap::Args)]
@@ -55,11 +55,8 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         Some(task) => Some(DesignCheck {
             task,
             validator: MjcfValidator {
-                tasks: Arc::new(
-                    BuiltinTask::new(task.name(), Backend::Articulated)
-                        .map_err(anyhow::Error::msg)?,
-                ),
-                bounds: DesignBounds::for_task(task.name()),
+                tasks: Arc::new(BuiltinTask::new(task, Backend::Articulated)),
+                bounds: DesignBounds::for_task(&TaskId::Builtin(task)),
                 stability_steps: ValidationConfig::default().stability_steps,
             },
         }),

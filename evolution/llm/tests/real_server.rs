@@ -219,7 +219,9 @@ fn small_context_server(python: PathBuf, name: &str) -> (LocalServer, PathBuf) {
 
 #[test]
 fn llama_cpp_streams_the_same_answer_it_gives_whole() {
-    let Some(python) = python() else { return };
+    let Some(python) = testkit::python_with_llama_cpp() else {
+        return;
+    };
     let (server, dir) = small_context_server(python, "real-stream");
     let log = Arc::new(CallLog::open(dir.join("llm_calls.jsonl")).unwrap());
     let client = |stream: bool| {
@@ -265,7 +267,9 @@ fn llama_cpp_streams_the_same_answer_it_gives_whole() {
 
 #[test]
 fn llama_cpp_preflight_reads_the_context_and_refuses_what_does_not_fit() {
-    let Some(python) = python() else { return };
+    let Some(python) = testkit::python_with_llama_cpp() else {
+        return;
+    };
     let (server, dir) = small_context_server(python, "real-preflight");
     let url = server.base_url().to_string();
     let prompt = [
