@@ -51,17 +51,14 @@ enum Failure {
 
 /// Runs the subcommand.
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
-    let design = match args.design {
-        Some(task) => Some(DesignCheck {
-            task,
-            validator: MjcfValidator {
-                tasks: Arc::new(BuiltinTask::new(task, Backend::Articulated)),
-                bounds: DesignBounds::for_task(&TaskId::Builtin(task)),
-                stability_steps: ValidationConfig::default().stability_steps,
-            },
-        }),
-        None => None,
-    };
+    let design = args.design.map(|task| DesignCheck {
+        task,
+        validator: MjcfValidator {
+            tasks: Arc::new(BuiltinTask::new(task, Backend::Articulated)),
+            bounds: DesignBounds::for_task(&TaskId::Builtin(task)),
+            stability_steps: ValidationConfig::default().stability_steps,
+        },
+    });
     let mut out = std::io::stdout().lock();
     let mut failed = 0;
     for file in &args.files {

@@ -156,7 +156,9 @@ pub fn program(name: &str) -> Result<PathBuf, String> {
 /// The interpreter named by `MORPHOGEN_PYTHON` when it imports every module in `modules`, or
 /// why not. The import check runs once per process and module list.
 pub fn python_with(modules: &[&str]) -> Result<PathBuf, String> {
-    static CHECKED: Mutex<Vec<(PathBuf, String, Result<(), String>)>> = Mutex::new(Vec::new());
+    /// An interpreter, an import script and whether it ran.
+    type Checked = (PathBuf, String, Result<(), String>);
+    static CHECKED: Mutex<Vec<Checked>> = Mutex::new(Vec::new());
     let python = std::env::var_os("MORPHOGEN_PYTHON")
         .filter(|v| !v.is_empty())
         .map(PathBuf::from)
