@@ -9,25 +9,9 @@
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
-fn in_ci() -> bool {
-    std::env::var("CI").is_ok_and(|v| !v.is_empty() && v != "0" && v != "false")
-}
-
+/// The interpreter with `mujoco==4.0.1`, or `None` after the SKIPPED line (a failure under CI).
 fn python() -> Option<PathBuf> {
-    match std::env::var_os("MORPHOGEN_PYTHON").filter(|v| !v.is_empty()) {
-        Some(p) => Some(PathBuf::from(p)),
-        None if in_ci() => panic!(
-            "MORPHOGEN_PYTHON is unset under CI: point it at a Python with mujoco==4.0.1 \
-             (pip install -r .ci/requirements.txt)"
-        ),
-        None => {
-            eprintln!(
-                "SKIPPED: replay-mujoco in real MuJoCo (set MORPHOGEN_PYTHON to a Python with \
-                 mujoco==4.0.1; required under CI)"
-            );
-            None
-        }
-    }
+    testkit::python_with_mujoco()
 }
 
 fn scratch(name: &str) -> PathBuf {

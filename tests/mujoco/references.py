@@ -360,6 +360,8 @@ def scenarios():
     walker = ("assets/seeds/hopper/walker2d.xml", repo_file("assets/seeds/hopper/walker2d.xml"))
     gap = ("assets/robots/gap.xml", repo_file("assets/robots/gap.xml"))
     tree = ("tests/mujoco/models/tree15.xml", repo_file("tests/mujoco/models/tree15.xml"))
+    pendulum = "tests/data/mjcf/gymnasium/inverted_double_pendulum.xml"
+    pendulum = (pendulum, repo_file(pendulum))
     inline = "inline (this file, key 'xml')"
     return [
         ("a_chain3_swing", "3-link planar hinge chain (all axes y), released from rest at "
@@ -413,6 +415,11 @@ def scenarios():
         ("q_ellipsoid_pairs", "ellipsoids dropped sliding onto a box, a capsule, an ellipsoid "
          "and a cylinder; a sphere onto an ellipsoid (RK4, 1 s).", (inline, ELLIPSOID), 1, 500,
          lambda m, dt, n: zeros(0, n), lambda m: pair_qvel(5, 4), 12, True, None),
+        ("r_double_pendulum_passive", "gymnasium inverted_double_pendulum.xml: one motor (the "
+         "cart slider) for three joints, both hinges passive; hanging down, released at rest "
+         "from hinge angles (pi + 0.3, -0.2) rad, zero control, 300 env steps x 5 (RK4, 15 s).",
+         pendulum, 5, 300, lambda m, dt, n: zeros(1, n), None, 12, False,
+         [0.0, math.pi + 0.3, -0.2]),
     ]
 
 
