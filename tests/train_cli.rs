@@ -78,6 +78,12 @@ fn train_writes_the_run_directory_and_eval_reads_it() {
     let summary: serde_json::Value = serde_json::from_str(&text).expect("--json prints JSON");
     assert_eq!(summary["steps"], 1024);
     assert_eq!(summary["policy"], "graph");
+    let written: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let rate = written["env_steps_per_s"]
+        .as_f64()
+        .expect("env_steps_per_s in summary.json");
+    assert!(rate > 0.0 && rate.is_finite(), "{rate}");
     for f in ["metrics.csv", "curve.png", "summary.json", "robot.xml"] {
         assert!(out.join(f).is_file(), "{f} missing");
     }
@@ -149,7 +155,13 @@ fn graph_policy_fine_tunes_on_another_robot_and_mlp_refuses() {
     let dir = scratch("transfer");
     let gym = repo("assets/seeds/hopper/gym_hopper.xml");
     let graph = dir.join("graph");
-    ok(&train(&dir, &["--out", graph.to_str().unwrap()]));
+    let printed = ok(&train(&dir, &["--out", graph.to_str().unwrap()]));
+    let last = printed.lines().last().unwrap_or_default();
+    let rate: f64 = last
+        .strip_prefix("env_steps_per_s ")
+        .and_then(|v| v.parse().ok())
+        .unwrap_or_else(|| panic!("train ends with its throughput: {printed}"));
+    assert!(rate > 0.0, "{last}");
     let tuned = dir.join("tuned");
     let text = ok(&train(
         &dir,

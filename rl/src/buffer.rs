@@ -21,10 +21,15 @@ pub struct RolloutBuffer {
     pub logp: Vec<f32>,
     /// Value predictions `[T·E]`.
     pub values: Vec<f32>,
-    /// (Scaled) rewards, with the bootstrap of truncated episodes folded in `[T·E]`.
+    /// (Scaled) rewards `[T·E]`.
     pub rewards: Vec<f32>,
-    /// The episode ended after this step `[T·E]`.
+    /// The episode ended after this step (terminated or truncated) `[T·E]`.
     pub dones: Vec<bool>,
+    /// The episode was truncated (hit the horizon) after this step `[T·E]`.
+    pub truncated: Vec<bool>,
+    /// Value of the final observation of an episode truncated after this step (0 elsewhere)
+    /// `[T·E]`: truncation is not termination, so the return is bootstrapped with it.
+    pub bootstrap: Vec<f32>,
     /// GAE advantages `[T·E]` (after [`RolloutBuffer::compute_gae`]).
     pub advantages: Vec<f32>,
     /// Value targets `[T·E]` (after [`RolloutBuffer::compute_gae`]).
@@ -46,6 +51,8 @@ impl RolloutBuffer {
             values: Vec::with_capacity(n),
             rewards: Vec::with_capacity(n),
             dones: Vec::with_capacity(n),
+            truncated: Vec::with_capacity(n),
+            bootstrap: Vec::with_capacity(n),
             advantages: Vec::new(),
             returns: Vec::new(),
         }
@@ -59,6 +66,8 @@ impl RolloutBuffer {
         self.values.clear();
         self.rewards.clear();
         self.dones.clear();
+        self.truncated.clear();
+        self.bootstrap.clear();
         self.advantages.clear();
         self.returns.clear();
     }
@@ -74,7 +83,9 @@ impl RolloutBuffer {
     }
 
     /// GAE(γ, λ) over the stored steps; `last_values[e]` is the value of each environment's
-    /// observation after the final step.
+    /// observation after the final step. An episode end cuts the advantage chain; a truncated
+    /// one adds `γ·bootstrap` to its last step's TD error (`bootstrap` may be empty when no
+    /// episode was truncated).
     pub fn compute_gae(&mut self, last_values: &[f32], gamma: f64, lambda: f64) {
         let (e_n, t_n) = (self.num_envs, self.len() / self.num_envs.max(1));
         self.advantages = vec![0.0; self.len()];
@@ -89,7 +100,8 @@ impl RolloutBuffer {
                     self.values[i + e_n] as f64
                 };
                 let nonterminal = if self.dones[i] { 0.0 } else { 1.0 };
-                let delta = self.rewards[i] as f64 + gamma * next_value * nonterminal
+                let tail = self.bootstrap.get(i).map_or(0.0, |&v| gamma * v as f64);
+                let delta = self.rewards[i] as f64 + gamma * next_value * nonterminal + tail
                     - self.values[i] as f64;
                 next_adv = delta + gamma * lambda * nonterminal * next_adv;
                 self.advantages[i] = next_adv as f32;
@@ -127,5 +139,30 @@ mod tests {
         assert!((b.advantages[2] as f64 - td).abs() < 1e-5);
         let td_done = 1.0 - 0.3;
         assert!((b.advantages[3] as f64 - td_done).abs() < 1e-5);
+    }
+
+    /// A truncated episode end is bootstrapped with the value of its final observation: with
+    /// λ = 1 the advantage is `r + γ·V(s_final) − V`, and the chain into the next episode
+    /// stays cut.
+    #[test]
+    fn truncation_bootstraps_with_the_final_observations_value() {
+        let mut b = RolloutBuffer::new(1, 3, 1, 1);
+        b.rewards = vec![1.0, 2.0, 4.0];
+        b.values = vec![0.5, 0.25, 0.75];
+        b.dones = vec![false, true, false];
+        b.truncated = vec![false, true, false];
+        b.bootstrap = vec![0.0, 10.0, 0.0];
+        let g = 0.5f64;
+        b.compute_gae(&[3.0], g, 1.0);
+        let ret1 = 2.0 + g * 10.0;
+        assert!((b.returns[1] as f64 - ret1).abs() < 1e-6);
+        assert!((b.returns[0] as f64 - (1.0 + g * ret1)).abs() < 1e-6);
+        // The next episode starts fresh: 4 + γ·V(last).
+        assert!((b.returns[2] as f64 - (4.0 + g * 3.0)).abs() < 1e-6);
+        // A terminated end (not truncated) is not bootstrapped.
+        b.truncated = vec![false; 3];
+        b.bootstrap = vec![0.0; 3];
+        b.compute_gae(&[3.0], g, 1.0);
+        assert!((b.returns[1] as f64 - 2.0).abs() < 1e-6);
     }
 }

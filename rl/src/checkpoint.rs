@@ -15,8 +15,9 @@ use physics::{EnvSpec, TaskKind};
 use crate::config::{PolicyKind, PpoConfig};
 use crate::error::{Result, RlError};
 use crate::evaluate::EvalStats;
+use crate::nets::PolicyNet;
 use crate::normalizer::RunningMeanStd;
-use crate::policy::{Policy, PolicyNet};
+use crate::policy::{Policy, train_device};
 
 /// File name of the metadata.
 pub const META_FILE: &str = "meta.json";
@@ -104,8 +105,7 @@ impl Checkpoint {
         let weights = dir.join(WEIGHTS_FILE);
         let tmp_w = dir.join(format!("{WEIGHTS_FILE}.tmp"));
         self.policy
-            .net()
-            .clone()
+            .burn_net(&train_device())
             .into_record()
             .save(&tmp_w)
             .map_err(|e| RlError::Weights {
@@ -178,19 +178,16 @@ impl Checkpoint {
             path: weights.clone(),
             message: e.to_string(),
         })?;
-        let net: PolicyNet =
-            fresh
-                .net()
-                .clone()
-                .try_load_record(record)
-                .map_err(|e| RlError::Weights {
-                    path: weights.clone(),
-                    message: format!(
-                        "{e} (the weights do not match the architecture in {META_FILE})"
-                    ),
-                })?;
+        let net: PolicyNet = fresh
+            .burn_net(&train_device())
+            .try_load_record(record)
+            .map_err(|e| RlError::Weights {
+                path: weights.clone(),
+                message: format!("{e} (the weights do not match the architecture in {META_FILE})"),
+            })?;
         let policy = Policy::from_parts(
-            net,
+            meta.policy,
+            &net,
             meta.spec.clone(),
             (meta.obs_norm.clone(), meta.return_stats.clone()),
             meta.steps_trained,

@@ -54,11 +54,11 @@ pub fn tanh_f32(x: f32) -> f32 {
     if x.is_nan() { x } else { t }
 }
 
-/// Runs `$body` compiled for AVX2 + FMA when the CPU has them (the build targets baseline
-/// x86-64, whose SSE2 loops are half as wide), else as compiled.
+/// Defines `fn $name(args)` that runs `$body` compiled for AVX2 + FMA when the CPU has them
+/// (the build targets baseline x86-64, whose SSE2 loops are half as wide), else as compiled.
 macro_rules! multiversion {
-    ($name:ident ( $($arg:ident : $ty:ty),* ) $body:block) => {
-        fn $name($($arg: $ty),*) {
+    ($vis:vis fn $name:ident ( $($arg:ident : $ty:ty),* ) $body:block) => {
+        $vis fn $name($($arg: $ty),*) {
             #[cfg(target_arch = "x86_64")]
             {
                 #[target_feature(enable = "avx2,fma")]
@@ -74,18 +74,23 @@ macro_rules! multiversion {
         }
     };
 }
+pub(crate) use multiversion;
 
-multiversion!(tanh_slice(x: &mut [f32]) {
-    for v in x.iter_mut() {
-        *v = tanh_f32(*v);
+multiversion!(
+    pub(crate) fn tanh_slice(x: &mut [f32]) {
+        for v in x.iter_mut() {
+            *v = tanh_f32(*v);
+        }
     }
-});
+);
 
-multiversion!(tanh_grad_slice(g: &mut [f32], y: &[f32]) {
-    for (g, &y) in g.iter_mut().zip(y) {
-        *g *= 1.0 - y * y;
+multiversion!(
+    fn tanh_grad_slice(g: &mut [f32], y: &[f32]) {
+        for (g, &y) in g.iter_mut().zip(y) {
+            *g *= 1.0 - y * y;
+        }
     }
-});
+);
 
 /// A contiguous f32 copy (or the tensor itself when it is already unique and contiguous).
 fn owned_f32(t: FlexTensor) -> (Vec<f32>, burn::tensor::Shape) {

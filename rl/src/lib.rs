@@ -1,8 +1,12 @@
-//! PPO on CPU with burn: an MLP policy for a fixed robot and a morphology-agnostic graph
-//! policy, checkpoints, evaluation and fine-tuning.
+//! PPO on CPU: an MLP policy for a fixed robot and a morphology-agnostic graph policy,
+//! checkpoints, evaluation and fine-tuning. Training and rollouts run hand-written fused
+//! kernels over one flat parameter buffer; burn's modules are the reference and the
+//! checkpoint format.
 
 #![warn(missing_docs)]
 
+pub mod adam;
+pub mod arch;
 pub mod buffer;
 pub mod checkpoint;
 pub mod config;
@@ -10,11 +14,15 @@ pub mod error;
 pub mod evaluate;
 pub mod fused;
 pub mod init;
+pub mod kernel;
+pub mod linalg;
+pub mod loss;
 pub mod metrics;
 pub mod nets;
 pub mod normalizer;
 pub mod policy;
 pub mod ppo;
+pub mod reference;
 pub mod robot;
 pub mod run;
 pub mod trainer;

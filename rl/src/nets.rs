@@ -1,19 +1,23 @@
-//! The burn networks: a dense layer, the MLP actor-critic and the graph actor-critic.
+//! The burn networks: a dense layer, the MLP actor-critic and the graph actor-critic — the
+//! reference implementation of the fused kernels in [`crate::kernel`] and the weight format of
+//! checkpoints (burn records).
 //!
 //! Both produce, for a batch of `B` observations, the Gaussian mean `[B, nu]`, the per-action
-//! log-std `[nu]` (state-independent, learned) and the value `[B]`.
+//! log-std `[nu]` (state-independent, learned) and the value `[B]`. Their parameters are built
+//! from (and read back into) the flat buffer of [`crate::arch`], whose order is the field order
+//! of these modules.
 //!
 //! The graph network works on node-major rows: row `n·B + b` holds node `n` of sample `b`, so
 //! one `[N, N] × [N, B·D]` matmul aggregates messages along tree edges for the whole batch
 //! (every sample of a batch shares one tree).
 
-use burn::module::{Module, Param};
+use burn::module::{Module, ModuleVisitor, Param};
+use burn::optim::GradientsParams;
 use burn::tensor::{Device, Int, Tensor, TensorData, activation};
 use physics::{GraphSpec, MAX_ACTUATORS_PER_NODE};
-use rand_chacha::ChaCha8Rng;
 
-use crate::config::{Activation, PpoConfig};
-use crate::init::orthogonal;
+use crate::arch::{DenseAt, NetShape, Nets, TrunkAt};
+use crate::config::Activation;
 
 /// A fully connected layer `y = x·W + b` with `W: [in, out]`.
 #[derive(Module, Debug)]
@@ -25,12 +29,13 @@ pub struct Dense {
 }
 
 impl Dense {
-    /// Orthogonal weights scaled by `gain`, zero bias.
-    pub fn new(inp: usize, out: usize, gain: f64, rng: &mut ChaCha8Rng, device: &Device) -> Self {
-        let w = orthogonal(inp, out, gain, rng);
+    /// The layer at `at` in the flat parameters `p`.
+    pub fn from_flat(p: &[f32], at: &DenseAt, device: &Device) -> Self {
+        let w = TensorData::new(at.weight(p).to_vec(), [at.inp, at.out]);
+        let b = TensorData::new(at.bias(p).to_vec(), [at.out]);
         Dense {
-            weight: Param::from_tensor(Tensor::from_data(TensorData::new(w, [inp, out]), device)),
-            bias: Param::from_tensor(Tensor::zeros([out], device)),
+            weight: Param::from_tensor(Tensor::from_data(w, device)),
+            bias: Param::from_tensor(Tensor::from_data(b, device)),
         }
     }
 
@@ -38,6 +43,20 @@ impl Dense {
     pub fn forward(&self, x: Tensor<2>) -> Tensor<2> {
         burn::tensor::module::linear(x, self.weight.val(), Some(self.bias.val()))
     }
+}
+
+fn dense_stack(p: &[f32], layers: &[DenseAt], device: &Device) -> Vec<Dense> {
+    layers
+        .iter()
+        .map(|at| Dense::from_flat(p, at, device))
+        .collect()
+}
+
+fn param1(v: &[f32], device: &Device) -> Param<Tensor<1>> {
+    Param::from_tensor(Tensor::from_data(
+        TensorData::new(v.to_vec(), [v.len()]),
+        device,
+    ))
 }
 
 /// Applies `act` elementwise.
@@ -64,30 +83,11 @@ fn run_stack(layers: &[Dense], act: Activation, mut x: Tensor<2>) -> Tensor<2> {
     x
 }
 
-/// `inp → hidden × layers → out`, hidden gains √2 and output gain `out_gain` (cleanrl).
-fn stack(
-    inp: usize,
-    hidden: usize,
-    layers: usize,
-    out: usize,
-    out_gain: f64,
-    rng: &mut ChaCha8Rng,
-    device: &Device,
-) -> Vec<Dense> {
-    let mut v = Vec::with_capacity(layers + 1);
-    let mut width = inp;
-    for _ in 0..layers {
-        v.push(Dense::new(
-            width,
-            hidden,
-            std::f64::consts::SQRT_2,
-            rng,
-            device,
-        ));
-        width = hidden;
-    }
-    v.push(Dense::new(width, out, out_gain, rng, device));
-    v
+/// Reads a float tensor back into a `Vec<f32>`.
+pub(crate) fn to_vec<const D: usize>(t: Tensor<D>) -> crate::error::Result<Vec<f32>> {
+    t.into_data()
+        .try_into_vec::<f32>()
+        .map_err(|e| crate::error::RlError::Backend(format!("{e:?}")))
 }
 
 /// Width of a graph network's node rows: the node's features, plus the root's when
@@ -95,9 +95,6 @@ fn stack(
 pub fn graph_input_dim(node_dim: usize, root_input: bool) -> usize {
     if root_input { 2 * node_dim } else { node_dim }
 }
-
-/// Gain of the policy-mean output layer (small, so initial actions are near zero).
-const POLICY_OUT_GAIN: f64 = 0.01;
 
 /// MLP actor-critic on the flat observation.
 #[derive(Module, Debug)]
@@ -114,31 +111,20 @@ pub struct MlpNet {
 }
 
 impl MlpNet {
-    /// A fresh network for `flat_dim` inputs and `action_dim` actions.
-    pub fn new(
-        flat_dim: usize,
-        action_dim: usize,
-        cfg: &PpoConfig,
-        rng: &mut ChaCha8Rng,
+    /// The network with the flat parameters `p` of an MLP `layout`.
+    fn from_flat(
+        p: &[f32],
+        actor: &[DenseAt],
+        critic: &[DenseAt],
+        log_std: &[f32],
+        act: Activation,
         device: &Device,
     ) -> Self {
-        let h = cfg.hidden_size;
-        let actor = stack(
-            flat_dim,
-            h,
-            cfg.mlp_layers,
-            action_dim,
-            POLICY_OUT_GAIN,
-            rng,
-            device,
-        );
-        let critic = stack(flat_dim, h, cfg.mlp_layers, 1, 1.0, rng, device);
-        let log_std = Tensor::full([action_dim], cfg.init_log_std, device);
         MlpNet {
-            actor,
-            critic,
-            log_std: Param::from_tensor(log_std),
-            act: cfg.activation,
+            actor: dense_stack(p, actor, device),
+            critic: dense_stack(p, critic, device),
+            log_std: param1(log_std, device),
+            act,
         }
     }
 
@@ -170,14 +156,10 @@ pub struct GnnTrunk {
 }
 
 impl GnnTrunk {
-    fn new(input_dim: usize, cfg: &PpoConfig, rng: &mut ChaCha8Rng, device: &Device) -> Self {
-        let d = cfg.hidden_size;
-        let g = std::f64::consts::SQRT_2;
+    fn from_flat(p: &[f32], t: &TrunkAt, device: &Device) -> Self {
         GnnTrunk {
-            encoder: Dense::new(input_dim, d, g, rng, device),
-            rounds: (0..cfg.gnn_rounds)
-                .map(|_| Dense::new(3 * d, d, g, rng, device))
-                .collect(),
+            encoder: Dense::from_flat(p, &t.encoder, device),
+            rounds: dense_stack(p, &t.rounds, device),
         }
     }
 
@@ -286,26 +268,6 @@ pub struct GraphNet {
 }
 
 impl GraphNet {
-    /// A fresh network for `node_dim` features per node (doubled when the root's features
-    /// are appended to every node, [`PpoConfig::gnn_root_input`]).
-    pub fn new(node_dim: usize, cfg: &PpoConfig, rng: &mut ChaCha8Rng, device: &Device) -> Self {
-        let d = cfg.hidden_size;
-        let s = MAX_ACTUATORS_PER_NODE;
-        let input_dim = graph_input_dim(node_dim, cfg.gnn_root_input);
-        let actor = GnnTrunk::new(input_dim, cfg, rng, device);
-        let actor_head = stack(d, d, 1, s, POLICY_OUT_GAIN, rng, device);
-        let critic = (!cfg.gnn_shared_trunk).then(|| GnnTrunk::new(input_dim, cfg, rng, device));
-        let value_head = stack(2 * d, d, 1, 1, 1.0, rng, device);
-        GraphNet {
-            actor,
-            actor_head,
-            critic,
-            value_head,
-            log_std: Param::from_tensor(Tensor::full([s], cfg.init_log_std, device)),
-            act: cfg.activation,
-        }
-    }
-
     /// Inputs per node row the network was built for.
     pub fn input_dim(&self) -> usize {
         self.actor.encoder.weight.lazy_shape()[0]
@@ -346,10 +308,120 @@ impl GraphNet {
     }
 }
 
+/// One of the two architectures. (Variant sizes differ, but a policy holds exactly one net
+/// and clones are cheap handle copies, so boxing would buy nothing.)
+#[derive(Module, Debug)]
+#[allow(clippy::large_enum_variant)]
+pub enum PolicyNet {
+    /// MLP on the flat observation.
+    Mlp(MlpNet),
+    /// Graph network on per-node observations.
+    Graph(GraphNet),
+}
+
+impl PolicyNet {
+    /// Which architecture this is.
+    pub fn kind(&self) -> crate::config::PolicyKind {
+        match self {
+            PolicyNet::Mlp(_) => crate::config::PolicyKind::Mlp,
+            PolicyNet::Graph(_) => crate::config::PolicyKind::Graph,
+        }
+    }
+
+    /// The burn network of `shape` with the flat parameters `params` on `device`.
+    ///
+    /// # Panics
+    /// If `params` is not `shape.layout().len` long.
+    pub fn from_flat(shape: &NetShape, act: Activation, params: &[f32], device: &Device) -> Self {
+        let layout = shape.layout();
+        assert_eq!(
+            params.len(),
+            layout.len,
+            "parameters do not match the shape"
+        );
+        let log_std = &params[layout.log_std.clone()];
+        match &layout.nets {
+            Nets::Mlp { actor, critic } => PolicyNet::Mlp(MlpNet::from_flat(
+                params, actor, critic, log_std, act, device,
+            )),
+            Nets::Graph {
+                actor,
+                head,
+                critic,
+                value,
+            } => PolicyNet::Graph(GraphNet {
+                actor: GnnTrunk::from_flat(params, actor, device),
+                actor_head: dense_stack(params, head, device),
+                critic: critic
+                    .as_ref()
+                    .map(|c| GnnTrunk::from_flat(params, c, device)),
+                value_head: dense_stack(params, value, device),
+                log_std: param1(log_std, device),
+                act,
+            }),
+        }
+    }
+
+    /// Every parameter, in the flat layout's order (the modules' field order).
+    pub fn to_flat(&self) -> Vec<f32> {
+        let mut out = Flatten {
+            grads: None,
+            out: Vec::with_capacity(self.num_params()),
+        };
+        self.visit(&mut out);
+        out.out
+    }
+
+    /// The gradient of every parameter in `grads` (0 where it has none), in the flat layout's
+    /// order.
+    pub fn grads_to_flat(&self, grads: &GradientsParams) -> Vec<f32> {
+        let mut out = Flatten {
+            grads: Some(grads),
+            out: Vec::with_capacity(self.num_params()),
+        };
+        self.visit(&mut out);
+        out.out
+    }
+
+    /// Runs the network on prepared features (`[B, flat]` for the MLP, node-major rows for the
+    /// graph network).
+    pub fn forward(
+        &self,
+        x: Tensor<2>,
+        tree: Option<&TreeTensors>,
+        batch: usize,
+    ) -> (Tensor<2>, Tensor<1>, Tensor<1>) {
+        match (self, tree) {
+            (PolicyNet::Mlp(net), _) => net.forward(x),
+            (PolicyNet::Graph(net), Some(tree)) => net.forward(x, tree, batch),
+            (PolicyNet::Graph(_), None) => unreachable!("graph networks always run with a tree"),
+        }
+    }
+}
+
+/// Appends every float parameter (or its gradient) in visiting order.
+struct Flatten<'a> {
+    grads: Option<&'a GradientsParams>,
+    out: Vec<f32>,
+}
+
+impl ModuleVisitor for Flatten<'_> {
+    fn visit_float<const D: usize>(&mut self, param: &Param<Tensor<D>>) {
+        let n = param.lazy_shape().num_elements();
+        let t = match self.grads {
+            None => Some(param.val()),
+            Some(g) => g.get::<D>(param.id),
+        };
+        match t.map(|t| t.into_data().try_into_vec::<f32>()) {
+            Some(Ok(v)) => self.out.extend_from_slice(&v),
+            _ => self.out.extend(std::iter::repeat_n(0.0, n)),
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::policy::to_vec;
 
     fn graph() -> GraphSpec {
         // 0 ─┬─ 1 ── 3

@@ -1,63 +1,30 @@
-//! `Policy`: a network (MLP or graph), the robot it is bound to and its observation
-//! statistics. A graph policy can be re-bound to any robot of the same task; an MLP cannot.
+//! `Policy`: a network (MLP or graph) as one flat parameter buffer, the robot it is bound to
+//! and its observation statistics. A graph policy can be re-bound to any robot of the same
+//! task; an MLP cannot.
 //!
-//! Training happens on the autodiff flex device; rollouts and evaluation use a plain copy
-//! ([`Policy::inference`]) so no autodiff graph is recorded.
+//! Training and rollouts run the fused kernels ([`crate::kernel`]); the burn modules
+//! ([`crate::nets`]) are built from the parameters only for checkpoints and as the reference.
 
-use burn::module::Module;
-use burn::tensor::{Device, Tensor, TensorData};
+use burn::tensor::Device;
 use physics::{EnvSpec, MAX_ACTUATORS_PER_NODE, Observation};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
-use crate::config::{PolicyKind, PpoConfig};
+use crate::arch::{Layout, NetShape};
+use crate::config::{Activation, PolicyKind, PpoConfig};
 use crate::error::{Result, RlError};
-use crate::nets::{GraphNet, MlpNet, TreeTensors, graph_input_dim};
+use crate::kernel::{Heads, Net, Tree, Workspace};
+use crate::nets::{PolicyNet, graph_input_dim};
 use crate::normalizer::RunningMeanStd;
 
-/// The CPU device training runs on (flex with autodiff).
+/// The CPU device burn's reference runs on for gradients (flex with autodiff).
 pub fn train_device() -> Device {
     Device::flex().autodiff()
 }
 
-/// The CPU device inference runs on (flex, no autodiff).
+/// The CPU device burn's reference runs on for plain forward passes (flex, no autodiff).
 pub fn infer_device() -> Device {
     Device::flex()
-}
-
-/// One of the two architectures. (Variant sizes differ, but a policy holds exactly one net
-/// and clones are cheap handle copies, so boxing would buy nothing.)
-#[derive(Module, Debug)]
-#[allow(clippy::large_enum_variant)]
-pub enum PolicyNet {
-    /// MLP on the flat observation.
-    Mlp(MlpNet),
-    /// Graph network on per-node observations.
-    Graph(GraphNet),
-}
-
-impl PolicyNet {
-    /// Which architecture this is.
-    pub fn kind(&self) -> PolicyKind {
-        match self {
-            PolicyNet::Mlp(_) => PolicyKind::Mlp,
-            PolicyNet::Graph(_) => PolicyKind::Graph,
-        }
-    }
-
-    /// Runs the network on prepared features (see [`Features`]).
-    pub(crate) fn forward(
-        &self,
-        x: Tensor<2>,
-        tree: Option<&TreeTensors>,
-        batch: usize,
-    ) -> (Tensor<2>, Tensor<1>, Tensor<1>) {
-        match (self, tree) {
-            (PolicyNet::Mlp(net), _) => net.forward(x),
-            (PolicyNet::Graph(net), Some(tree)) => net.forward(x, tree, batch),
-            (PolicyNet::Graph(_), None) => unreachable!("graph policies always carry a tree"),
-        }
-    }
 }
 
 /// Checks that `spec` can be driven by a graph policy at all.
@@ -100,16 +67,58 @@ fn check_graph_spec(spec: &EnvSpec) -> Result<()> {
     Ok(())
 }
 
+/// A network's shape, parameters and tree: what both [`Policy`] and [`Inference`] run.
+#[derive(Debug, Clone, PartialEq)]
+struct Model {
+    shape: NetShape,
+    layout: Layout,
+    act: Activation,
+    params: Vec<f32>,
+    tree: Option<Tree>,
+}
+
+impl Model {
+    fn new(shape: NetShape, act: Activation, params: Vec<f32>, spec: &EnvSpec) -> Self {
+        Model {
+            layout: shape.layout(),
+            tree: (shape.kind() == PolicyKind::Graph).then(|| Tree::new(&spec.graph)),
+            shape,
+            act,
+            params,
+        }
+    }
+
+    fn net(&self) -> Net<'_> {
+        Net {
+            shape: &self.shape,
+            layout: &self.layout,
+            act: self.act,
+            params: &self.params,
+            tree: self.tree.as_ref(),
+        }
+    }
+}
+
 /// A policy bound to one robot.
 #[derive(Debug, Clone)]
 pub struct Policy {
-    net: PolicyNet,
+    model: Model,
     spec: EnvSpec,
-    tree: Option<TreeTensors>,
     obs_norm: RunningMeanStd,
     return_stats: RunningMeanStd,
     steps_trained: u64,
     config: PpoConfig,
+}
+
+/// The network shape `config` gives a policy of `kind` on `spec`.
+fn shape_for(kind: PolicyKind, spec: &EnvSpec, config: &PpoConfig) -> NetShape {
+    NetShape::new(
+        kind,
+        config,
+        spec.flat_dim,
+        spec.graph.node_dim,
+        spec.action_dim,
+    )
 }
 
 impl Policy {
@@ -117,9 +126,8 @@ impl Policy {
     /// weights drawn from `seed`.
     pub fn new(kind: PolicyKind, spec: &EnvSpec, config: &PpoConfig, seed: u64) -> Result<Self> {
         config.validate()?;
-        let device = train_device();
         let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x9e37_79b9_7f4a_7c15);
-        let (net, tree, dim) = match kind {
+        let dim = match kind {
             PolicyKind::Mlp => {
                 if spec.flat_dim == 0 || spec.action_dim == 0 {
                     return Err(RlError::Incompatible(format!(
@@ -127,20 +135,18 @@ impl Policy {
                         spec.flat_dim, spec.action_dim
                     )));
                 }
-                let net = MlpNet::new(spec.flat_dim, spec.action_dim, config, &mut rng, &device);
-                (PolicyNet::Mlp(net), None, spec.flat_dim)
+                spec.flat_dim
             }
             PolicyKind::Graph => {
                 check_graph_spec(spec)?;
-                let net = GraphNet::new(spec.graph.node_dim, config, &mut rng, &device);
-                let tree = TreeTensors::new(&spec.graph, &device);
-                (PolicyNet::Graph(net), Some(tree), spec.graph.node_dim)
+                spec.graph.node_dim
             }
         };
+        let shape = shape_for(kind, spec, config);
+        let params = crate::arch::init(&shape, config.init_log_std, &mut rng);
         Ok(Policy {
-            net,
+            model: Model::new(shape, config.activation, params, spec),
             spec: spec.clone(),
-            tree,
             obs_norm: RunningMeanStd::new(dim),
             return_stats: RunningMeanStd::new(1),
             steps_trained: 0,
@@ -148,26 +154,34 @@ impl Policy {
         })
     }
 
-    /// Assembles a policy from parts (used by checkpoint loading).
+    /// Assembles a policy from parts (used by checkpoint loading): `net`'s weights for a network
+    /// of `kind` shaped by `config` on `spec`.
     pub(crate) fn from_parts(
-        net: PolicyNet,
+        kind: PolicyKind,
+        net: &PolicyNet,
         spec: EnvSpec,
         stats: (RunningMeanStd, RunningMeanStd),
         steps_trained: u64,
         config: PpoConfig,
     ) -> Result<Self> {
+        if kind == PolicyKind::Graph {
+            check_graph_spec(&spec)?;
+        }
         let (obs_norm, return_stats) = stats;
-        let tree = match &net {
-            PolicyNet::Graph(_) => {
-                check_graph_spec(&spec)?;
-                Some(TreeTensors::new(&spec.graph, &train_device()))
-            }
-            PolicyNet::Mlp(_) => None,
-        };
+        let shape = shape_for(kind, &spec, &config);
+        let params = net.to_flat();
+        if params.len() != shape.layout().len || net.kind() != kind {
+            return Err(RlError::Incompatible(format!(
+                "the weights hold {} parameters of a {} network; the configuration describes \
+                 {} parameters of a {kind} network",
+                params.len(),
+                net.kind(),
+                shape.layout().len
+            )));
+        }
         let policy = Policy {
-            net,
+            model: Model::new(shape, config.activation, params, &spec),
             spec,
-            tree,
             obs_norm,
             return_stats,
             steps_trained,
@@ -179,7 +193,12 @@ impl Policy {
 
     /// The architecture.
     pub fn kind(&self) -> PolicyKind {
-        self.net.kind()
+        self.model.shape.kind()
+    }
+
+    /// The network's shape.
+    pub fn shape(&self) -> &NetShape {
+        &self.model.shape
     }
 
     /// The robot/task layout this policy is bound to.
@@ -219,16 +238,46 @@ impl Policy {
         self.steps_trained += n;
     }
 
-    pub(crate) fn net(&self) -> &PolicyNet {
-        &self.net
+    /// Every parameter, in the flat layout of [`crate::arch`].
+    pub fn params(&self) -> &[f32] {
+        &self.model.params
     }
 
-    pub(crate) fn set_net(&mut self, net: PolicyNet) {
-        self.net = net;
+    /// Replaces every parameter (same layout, see [`Policy::params`]).
+    pub fn set_params(&mut self, params: &[f32]) -> Result<()> {
+        if params.len() != self.model.params.len() {
+            return Err(RlError::Incompatible(format!(
+                "{} parameters given, the network has {}",
+                params.len(),
+                self.model.params.len()
+            )));
+        }
+        self.model.params.copy_from_slice(params);
+        Ok(())
     }
 
-    pub(crate) fn tree(&self) -> Option<&TreeTensors> {
-        self.tree.as_ref()
+    pub(crate) fn params_mut(&mut self) -> &mut [f32] {
+        &mut self.model.params
+    }
+
+    /// The network as the fused kernels run it.
+    pub fn net(&self) -> Net<'_> {
+        self.model.net()
+    }
+
+    /// The same network as a burn module on `device` (checkpoints, the reference).
+    pub fn burn_net(&self, device: &Device) -> PolicyNet {
+        PolicyNet::from_flat(
+            &self.model.shape,
+            self.model.act,
+            &self.model.params,
+            device,
+        )
+    }
+
+    /// How samples stored in a rollout become the network's input.
+    pub fn features(&self) -> Features {
+        Features::new(self.kind(), &self.spec, &self.config)
     }
 
     /// Whether this policy's weights can drive a robot with layout `spec`.
@@ -239,17 +288,14 @@ impl Policy {
                 self.spec.task, spec.task
             )));
         }
-        match &self.net {
-            PolicyNet::Mlp(net) => {
-                if spec.flat_dim != net.input_dim() || spec.action_dim != net.action_dim() {
+        match self.model.shape {
+            NetShape::Mlp { input, actions, .. } => {
+                if spec.flat_dim != input || spec.action_dim != actions {
                     return Err(RlError::Incompatible(format!(
-                        "this MLP policy takes {} observations and gives {} actions; the robot has \
-                         {} and {} (an MLP policy only fits the robot it was trained on; use the \
-                         graph policy to transfer between morphologies)",
-                        net.input_dim(),
-                        net.action_dim(),
-                        spec.flat_dim,
-                        spec.action_dim
+                        "this MLP policy takes {input} observations and gives {actions} actions; \
+                         the robot has {} and {} (an MLP policy only fits the robot it was \
+                         trained on; use the graph policy to transfer between morphologies)",
+                        spec.flat_dim, spec.action_dim
                     )));
                 }
                 if spec.graph != self.spec.graph {
@@ -261,15 +307,13 @@ impl Policy {
                     ));
                 }
             }
-            PolicyNet::Graph(net) => {
+            NetShape::Graph { input, .. } => {
                 check_graph_spec(spec)?;
                 let want = graph_input_dim(spec.graph.node_dim, self.config.gnn_root_input);
-                if want != net.input_dim() {
+                if want != input {
                     return Err(RlError::Incompatible(format!(
-                        "graph policy takes {} inputs per node, the task gives {} ({} features \
-                         per node{})",
-                        net.input_dim(),
-                        want,
+                        "graph policy takes {input} inputs per node, the task gives {want} ({} \
+                         features per node{})",
                         spec.graph.node_dim,
                         if self.config.gnn_root_input {
                             ", doubled by the root's"
@@ -287,14 +331,10 @@ impl Policy {
     /// statistics). Works for graph policies; for an MLP only if the layout is identical.
     pub fn rebind(&self, spec: &EnvSpec) -> Result<Policy> {
         self.check_fits(spec)?;
-        let tree = match &self.net {
-            PolicyNet::Graph(_) => Some(TreeTensors::new(&spec.graph, &train_device())),
-            PolicyNet::Mlp(_) => None,
-        };
+        let m = &self.model;
         Ok(Policy {
-            net: self.net.clone(),
+            model: Model::new(m.shape, m.act, m.params.clone(), spec),
             spec: spec.clone(),
-            tree,
             obs_norm: self.obs_norm.clone(),
             return_stats: self.return_stats.clone(),
             steps_trained: self.steps_trained,
@@ -302,84 +342,103 @@ impl Policy {
         })
     }
 
-    /// A plain (no-autodiff) copy for rollouts and evaluation.
+    /// A snapshot for rollouts and evaluation.
     pub fn inference(&self) -> Inference {
-        let device = infer_device();
         Inference {
-            net: self.net.valid(),
-            tree: self
-                .tree
-                .as_ref()
-                .map(|_| TreeTensors::new(&self.spec.graph, &device)),
-            kind: self.kind(),
+            model: self.model.clone(),
+            features: self.features(),
             spec: self.spec.clone(),
             obs_norm: self.obs_norm.clone(),
             clip_obs: self.config.clip_obs,
             normalize: self.config.norm_obs,
-            config: self.config.clone(),
-            device,
         }
     }
 
     /// Number of scalar weights.
     pub fn num_params(&self) -> usize {
-        self.net.num_params()
+        self.model.params.len()
     }
 }
 
-/// The raw features a policy reads from one observation.
-pub(crate) fn raw_features(kind: PolicyKind, obs: &Observation) -> &[f32] {
-    match kind {
-        PolicyKind::Mlp => &obs.flat,
-        PolicyKind::Graph => &obs.nodes,
-    }
-}
-
-/// Length of one sample's features.
-pub(crate) fn feature_len(kind: PolicyKind, spec: &EnvSpec) -> usize {
-    match kind {
-        PolicyKind::Mlp => spec.flat_dim,
-        PolicyKind::Graph => spec.graph.n_nodes * spec.graph.node_dim,
-    }
-}
-
-/// Builds the network input from `batch` samples stored one after another in `samples`
-/// (each `feature_len` long): `[B, flat]` for the MLP, node-major `[N·B, input_dim]` for the
-/// graph network (see [`graph_rows`]).
-pub(crate) fn input_tensor(
+/// How a policy reads observations: which features, and how a batch of stored samples becomes
+/// the network's input.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Features {
     kind: PolicyKind,
-    spec: &EnvSpec,
-    config: &PpoConfig,
-    samples: &[f32],
-    batch: usize,
-    device: &Device,
-) -> Tensor<2> {
-    match kind {
-        PolicyKind::Mlp => Tensor::from_data(
-            TensorData::new(samples.to_vec(), [batch, spec.flat_dim]),
-            device,
-        ),
-        PolicyKind::Graph => {
-            let (n, f) = (spec.graph.n_nodes, spec.graph.node_dim);
-            let (rows, width) = graph_rows(n, f, config.gnn_root_input, samples, batch);
-            Tensor::from_data(TensorData::new(rows, [n * batch, width]), device)
+    flat_dim: usize,
+    n_nodes: usize,
+    node_dim: usize,
+    root_input: bool,
+}
+
+impl Features {
+    fn new(kind: PolicyKind, spec: &EnvSpec, config: &PpoConfig) -> Self {
+        Features {
+            kind,
+            flat_dim: spec.flat_dim,
+            n_nodes: spec.graph.n_nodes,
+            node_dim: spec.graph.node_dim,
+            root_input: config.gnn_root_input,
+        }
+    }
+
+    /// Length of one sample's features.
+    pub fn len(&self) -> usize {
+        match self.kind {
+            PolicyKind::Mlp => self.flat_dim,
+            PolicyKind::Graph => self.n_nodes * self.node_dim,
+        }
+    }
+
+    /// Whether a sample has no features.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// The raw features of one observation.
+    pub fn raw<'a>(&self, obs: &'a Observation) -> &'a [f32] {
+        match self.kind {
+            PolicyKind::Mlp => &obs.flat,
+            PolicyKind::Graph => &obs.nodes,
+        }
+    }
+
+    /// Writes the network input for `batch` samples stored one after another in `samples`
+    /// into `out`: the samples themselves for the MLP, node-major rows for the graph network
+    /// (see [`graph_rows`]).
+    pub fn network_input(&self, samples: &[f32], batch: usize, out: &mut Vec<f32>) {
+        match self.kind {
+            PolicyKind::Mlp => {
+                out.clear();
+                out.extend_from_slice(&samples[..batch * self.flat_dim]);
+            }
+            PolicyKind::Graph => graph_rows(
+                self.n_nodes,
+                self.node_dim,
+                self.root_input,
+                samples,
+                batch,
+                out,
+            ),
         }
     }
 }
 
 /// Node-major rows of a graph network's input from `batch` samples of `n` nodes × `f`
-/// features: row `node·B + b` holds node `node` of sample `b`, followed (with `root_input`) by
-/// the features of that sample's root node (node 0, the first body below the world). Returns
-/// the rows and their width.
+/// features, written into `rows`: row `node·B + b` holds node `node` of sample `b`, followed
+/// (with `root_input`) by the features of that sample's root node (node 0, the first body below
+/// the world).
 pub(crate) fn graph_rows(
     n: usize,
     f: usize,
     root_input: bool,
     samples: &[f32],
     batch: usize,
-) -> (Vec<f32>, usize) {
+    rows: &mut Vec<f32>,
+) {
     let w = graph_input_dim(f, root_input);
-    let mut rows = vec![0.0f32; n * batch * w];
+    rows.clear();
+    rows.resize(n * batch * w, 0.0);
     for b in 0..batch {
         let sample = &samples[b * n * f..(b + 1) * n * f];
         for node in 0..n {
@@ -390,14 +449,6 @@ pub(crate) fn graph_rows(
             }
         }
     }
-    (rows, w)
-}
-
-/// Reads a float tensor back into a `Vec<f32>`.
-pub(crate) fn to_vec<const D: usize>(t: Tensor<D>) -> Result<Vec<f32>> {
-    t.into_data()
-        .try_into_vec::<f32>()
-        .map_err(|e| RlError::Backend(format!("{e:?}")))
 }
 
 /// What the network says about a batch of observations.
@@ -411,18 +462,23 @@ pub struct PolicyOutput {
     pub value: Vec<f32>,
 }
 
-/// A plain-device snapshot of a [`Policy`] for fast rollouts and evaluation.
+/// Reusable buffers of [`Inference::forward_with`].
+#[derive(Debug, Default, Clone)]
+pub struct InferenceBufs {
+    input: Vec<f32>,
+    /// The network's buffers; its `mean`, `log_std` and `value` hold the last outputs.
+    pub ws: Workspace,
+}
+
+/// A snapshot of a [`Policy`] for rollouts and evaluation.
 #[derive(Debug, Clone)]
 pub struct Inference {
-    net: PolicyNet,
-    tree: Option<TreeTensors>,
-    kind: PolicyKind,
+    model: Model,
+    features: Features,
     spec: EnvSpec,
     obs_norm: RunningMeanStd,
     clip_obs: f64,
     normalize: bool,
-    config: PpoConfig,
-    device: Device,
 }
 
 impl Inference {
@@ -433,17 +489,29 @@ impl Inference {
 
     /// The architecture.
     pub fn kind(&self) -> PolicyKind {
-        self.kind
+        self.model.shape.kind()
     }
 
     /// Features of one sample.
     pub fn feature_len(&self) -> usize {
-        feature_len(self.kind, &self.spec)
+        self.features.len()
+    }
+
+    /// The outputs a rollout step needs: the actor's, plus the value where actor and critic
+    /// share their layers (a graph network with one trunk), since it then costs almost
+    /// nothing; otherwise values are computed afterwards for the whole rollout at once.
+    pub fn rollout_heads(&self) -> Heads {
+        match self.model.shape {
+            NetShape::Graph {
+                shared_trunk: true, ..
+            } => Heads::Both,
+            _ => Heads::Actor,
+        }
     }
 
     /// Copies one observation's features into `out` (appending), normalised.
     pub fn push_features(&self, obs: &Observation, out: &mut Vec<f32>) -> Result<()> {
-        let raw = raw_features(self.kind, obs);
+        let raw = self.features.raw(obs);
         if raw.len() != self.feature_len() {
             return Err(RlError::Incompatible(format!(
                 "observation has {} features, the policy expects {}",
@@ -459,6 +527,22 @@ impl Inference {
         Ok(())
     }
 
+    /// Runs the network's `heads` on `batch` normalised samples laid out one after another;
+    /// the outputs are in `bufs.ws`.
+    pub fn forward_with<'b>(
+        &self,
+        samples: &[f32],
+        batch: usize,
+        heads: Heads,
+        bufs: &'b mut InferenceBufs,
+    ) -> &'b Workspace {
+        self.features.network_input(samples, batch, &mut bufs.input);
+        self.model
+            .net()
+            .forward(&bufs.input, batch, heads, &mut bufs.ws);
+        &bufs.ws
+    }
+
     /// Runs the network on `batch` normalised samples laid out one after another.
     pub fn forward(&self, samples: &[f32], batch: usize) -> Result<PolicyOutput> {
         if batch == 0 {
@@ -468,19 +552,20 @@ impl Inference {
                 value: Vec::new(),
             });
         }
-        let x = input_tensor(
-            self.kind,
-            &self.spec,
-            &self.config,
-            samples,
-            batch,
-            &self.device,
-        );
-        let (mean, log_std, value) = self.net.forward(x, self.tree.as_ref(), batch);
+        let need = batch * self.feature_len();
+        if samples.len() < need {
+            return Err(RlError::Incompatible(format!(
+                "{} features for {batch} samples of {} each",
+                samples.len(),
+                self.feature_len()
+            )));
+        }
+        let mut bufs = InferenceBufs::default();
+        let ws = self.forward_with(samples, batch, Heads::Both, &mut bufs);
         Ok(PolicyOutput {
-            mean: to_vec(mean)?,
-            log_std: to_vec(log_std)?,
-            value: to_vec(value)?,
+            mean: ws.mean.clone(),
+            log_std: ws.log_std.clone(),
+            value: ws.value.clone(),
         })
     }
 
@@ -490,11 +575,13 @@ impl Inference {
         for obs in observations {
             self.push_features(obs, &mut samples)?;
         }
-        let out = self.forward(&samples, observations.len())?;
-        if out.mean.iter().any(|v| !v.is_finite()) {
+        let batch = observations.len();
+        let mut bufs = InferenceBufs::default();
+        let ws = self.forward_with(&samples, batch, Heads::Actor, &mut bufs);
+        if ws.mean.iter().any(|v| !v.is_finite()) {
             return Err(RlError::NonFinite("policy actions".into()));
         }
-        Ok(out.mean)
+        Ok(ws.mean.clone())
     }
 }
 
@@ -518,8 +605,8 @@ mod tests {
 
     #[test]
     fn graph_rows_are_node_major() {
-        let (rows, w) = graph_rows(3, 2, false, &samples(), 2);
-        assert_eq!(w, 2);
+        let mut rows = Vec::new();
+        graph_rows(3, 2, false, &samples(), 2, &mut rows);
         #[rustfmt::skip]
         let want = [0.0, 1.0,    100.0, 101.0,
                     10.0, 11.0,  110.0, 111.0,
@@ -529,8 +616,8 @@ mod tests {
 
     #[test]
     fn graph_rows_with_root_input_append_each_samples_root() {
-        let (rows, w) = graph_rows(3, 2, true, &samples(), 2);
-        assert_eq!(w, 4);
+        let mut rows = Vec::new();
+        graph_rows(3, 2, true, &samples(), 2, &mut rows);
         #[rustfmt::skip]
         let want = [0.0, 1.0, 0.0, 1.0,      100.0, 101.0, 100.0, 101.0,
                     10.0, 11.0, 0.0, 1.0,    110.0, 111.0, 100.0, 101.0,

@@ -60,7 +60,11 @@ pub struct RunSummary {
     pub policy_steps: u64,
     /// Wall-clock seconds.
     pub seconds: f64,
-    /// Mean environment steps per second (training, excluding evaluations).
+    /// Environment steps per second of training (rollouts and updates; evaluations and
+    /// checkpoint writes excluded).
+    #[serde(default)]
+    pub env_steps_per_s: f64,
+    /// The same number as `env_steps_per_s`, under the name summaries had before it.
     pub train_fps: f64,
     /// Evaluation of the final policy.
     pub final_eval: EvalStats,
@@ -198,6 +202,7 @@ pub fn train_run(
         steps: report.steps,
         policy_steps: policy.steps_trained(),
         seconds: start_time.elapsed().as_secs_f64(),
+        env_steps_per_s: report.steps as f64 / train_secs.max(1e-9),
         train_fps: report.steps as f64 / train_secs.max(1e-9),
         final_eval,
         best_eval,

@@ -12,12 +12,15 @@ use physics::tasks::{EpisodeStats, VecEnv};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
+use rayon::prelude::*;
+
 use crate::buffer::RolloutBuffer;
 use crate::config::{PolicyKind, PpoConfig};
 use crate::error::{Result, RlError};
 use crate::init::standard_normal;
+use crate::kernel::Heads;
 use crate::normalizer::RewardScaler;
-use crate::policy::{Inference, Policy, feature_len};
+use crate::policy::{Inference, InferenceBufs, Policy};
 use crate::ppo::{PpoUpdater, UpdateStats};
 
 /// ½·ln(2π).
@@ -25,6 +28,52 @@ const HALF_LN_2PI: f64 = 0.918_938_533_204_672_7;
 
 /// Episodes kept for the running means reported with every iteration.
 pub const EPISODE_WINDOW: usize = 20;
+
+/// Samples per critic batch when values are computed after a rollout.
+const VALUE_CHUNK: usize = 256;
+
+/// Learning rate of iteration `it` (from 1) of `iterations`: with `anneal_lr` a linear decay
+/// from `learning_rate` (first iteration) to `learning_rate / iterations` (last), else constant.
+pub fn learning_rate(config: &PpoConfig, it: usize, iterations: usize) -> f64 {
+    if config.anneal_lr {
+        config.learning_rate * (1.0 - (it - 1) as f64 / iterations as f64)
+    } else {
+        config.learning_rate
+    }
+}
+
+/// Draws `out = mean + exp(log_std)·ε` with `ε` standard normal from `rng` and returns the
+/// log-probability of the action, computed from `ε` (`(a − μ)/σ = ε`).
+pub fn sample_action(mean: &[f32], log_std: &[f32], rng: &mut ChaCha8Rng, out: &mut [f32]) -> f64 {
+    let mut logp = -HALF_LN_2PI * mean.len() as f64;
+    for ((o, &m), &l) in out.iter_mut().zip(mean).zip(log_std) {
+        let eps = standard_normal(rng);
+        *o = (m as f64 + (l as f64).exp() * eps) as f32;
+        logp -= 0.5 * eps * eps + l as f64;
+    }
+    logp
+}
+
+/// Values of `count` normalised samples, in batches of [`VALUE_CHUNK`] on all threads (fixed
+/// batches, so the result does not depend on the thread count).
+fn critic_values(inference: &Inference, samples: &[f32], count: usize) -> Result<Vec<f32>> {
+    let feat = inference.feature_len();
+    let chunks: Vec<Vec<f32>> = samples[..count * feat]
+        .par_chunks(VALUE_CHUNK * feat)
+        .map_init(InferenceBufs::default, |bufs, x| {
+            let n = x.len() / feat;
+            inference
+                .forward_with(x, n, Heads::Critic, bufs)
+                .value
+                .clone()
+        })
+        .collect();
+    let values: Vec<f32> = chunks.concat();
+    if values.iter().any(|v| !v.is_finite()) {
+        return Err(RlError::NonFinite("value during rollout".into()));
+    }
+    Ok(values)
+}
 
 /// What one iteration (rollout + update) did.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -122,7 +171,7 @@ impl Trainer {
                     .into(),
             ));
         }
-        let feat = feature_len(policy.kind(), policy.spec());
+        let feat = policy.features().len();
         let buffer = RolloutBuffer::new(
             config.num_envs,
             config.num_steps,
@@ -183,12 +232,7 @@ impl Trainer {
         let start_steps = self.steps;
         let mut history = Vec::with_capacity(iterations);
         for it in 1..=iterations {
-            let frac = if self.config.anneal_lr {
-                1.0 - (it - 1) as f64 / iterations as f64
-            } else {
-                1.0
-            };
-            let mut stats = self.iterate(frac * self.config.learning_rate)?;
+            let mut stats = self.iterate(learning_rate(&self.config, it, iterations))?;
             stats.iteration = it;
             let flow = observer(&stats, &self.policy)?;
             history.push(stats);
@@ -207,8 +251,8 @@ impl Trainer {
     /// One rollout of `num_envs × num_steps` steps and one PPO update at learning rate `lr`.
     pub fn iterate(&mut self, lr: f64) -> Result<IterationStats> {
         let t0 = Instant::now();
-        let mut inference = self.policy.inference();
-        let finished = self.collect(&mut inference)?;
+        let inference = self.policy.inference();
+        let finished = self.collect(&inference)?;
         let t1 = Instant::now();
         let update = self.updater.update(
             &mut self.policy,
@@ -268,34 +312,41 @@ impl Trainer {
     }
 
     /// Fills the buffer with one rollout; returns the number of episodes finished.
-    fn collect(&mut self, inference: &mut Inference) -> Result<usize> {
+    ///
+    /// Each step runs only what it needs ([`Inference::rollout_heads`]); values missing then
+    /// are computed afterwards in large batches, for the stored observations, the last one of
+    /// each environment and the final observations of truncated episodes.
+    fn collect(&mut self, inference: &Inference) -> Result<usize> {
         let (e_n, t_n) = (self.config.num_envs, self.config.num_steps);
         let nu = self.policy.spec().action_dim;
-        let gamma = self.config.gamma;
+        let heads = inference.rollout_heads();
         self.buffer.clear();
         let mut obs = Vec::new();
         let mut actions = vec![0.0f32; e_n * nu];
+        let mut bufs = InferenceBufs::default();
+        // Normalised final observations of truncated episodes and their sample indices.
+        let (mut finals, mut final_at) = (Vec::new(), Vec::new());
         let mut finished = 0usize;
-        for _ in 0..t_n {
+        for t in 0..t_n {
             self.observe(true, &mut obs);
-            let out = inference.forward(&obs, e_n)?;
+            let out = inference.forward_with(&obs, e_n, heads, &mut bufs);
             if out.mean.iter().chain(&out.value).any(|v| !v.is_finite()) {
                 return Err(RlError::NonFinite("policy output during rollout".into()));
             }
-            let std: Vec<f64> = out.log_std.iter().map(|&l| (l as f64).exp()).collect();
-            let log_std_sum: f64 = out.log_std.iter().map(|&l| l as f64).sum();
-            for e in 0..e_n {
-                let mut logp = -log_std_sum - HALF_LN_2PI * nu as f64;
-                for k in 0..nu {
-                    let eps = standard_normal(&mut self.rng);
-                    actions[e * nu + k] = (out.mean[e * nu + k] as f64 + std[k] * eps) as f32;
-                    logp -= 0.5 * eps * eps;
-                }
+            for (e, a) in actions.chunks_exact_mut(nu).enumerate() {
+                let logp = sample_action(
+                    &out.mean[e * nu..(e + 1) * nu],
+                    &out.log_std,
+                    &mut self.rng,
+                    a,
+                );
                 self.buffer.logp.push(logp as f32);
+            }
+            if heads == Heads::Both {
+                self.buffer.values.extend_from_slice(&out.value);
             }
             self.buffer.obs.extend_from_slice(&obs);
             self.buffer.actions.extend_from_slice(&actions);
-            self.buffer.values.extend_from_slice(&out.value);
 
             self.env.step(&actions)?;
 
@@ -312,16 +363,18 @@ impl Trainer {
             } else {
                 self.env.rewards().to_vec()
             };
-            let mut rewards: Vec<f32> = rewards.iter().map(|&r| r as f32).collect();
-            let truncated: Vec<usize> = (0..e_n).filter(|&e| self.env.truncated()[e]).collect();
-            if !truncated.is_empty() {
-                let bootstrap = self.final_values(inference, &truncated)?;
-                for (&e, v) in truncated.iter().zip(bootstrap) {
-                    rewards[e] += (gamma * v as f64) as f32;
-                }
-            }
-            self.buffer.rewards.extend_from_slice(&rewards);
+            self.buffer
+                .rewards
+                .extend(rewards.iter().map(|&r| r as f32));
             self.buffer.dones.extend_from_slice(&dones);
+            self.buffer
+                .truncated
+                .extend_from_slice(self.env.truncated());
+            self.buffer.bootstrap.extend(std::iter::repeat_n(0.0, e_n));
+            for e in (0..e_n).filter(|&e| self.env.truncated()[e]) {
+                self.final_observation(e, &mut finals);
+                final_at.push(t * e_n + e);
+            }
             for ep in self.env.drain_episodes() {
                 finished += 1;
                 if self.window.len() == EPISODE_WINDOW {
@@ -330,32 +383,142 @@ impl Trainer {
                 self.window.push_back(ep);
             }
         }
+        if heads != Heads::Both {
+            self.buffer.values = critic_values(inference, &self.buffer.obs, e_n * t_n)?;
+        }
         self.observe(false, &mut obs);
-        let last = inference.forward(&obs, e_n)?;
+        obs.extend_from_slice(&finals);
+        let tail = critic_values(inference, &obs, e_n + final_at.len())?;
+        let (last, bootstrap) = tail.split_at(e_n);
+        for (&i, &v) in final_at.iter().zip(bootstrap) {
+            self.buffer.bootstrap[i] = v;
+        }
         self.buffer
-            .compute_gae(&last.value, gamma, self.config.gae_lambda);
+            .compute_gae(last, self.config.gamma, self.config.gae_lambda);
         Ok(finished)
     }
 
-    /// Values of the last observation of the episodes that were truncated in the last step.
-    fn final_values(&self, inference: &Inference, envs: &[usize]) -> Result<Vec<f32>> {
-        let kind = self.policy.kind();
-        let (raw, len) = match kind {
-            PolicyKind::Mlp => (self.env.final_obs_flat(), self.policy.spec().flat_dim),
-            PolicyKind::Graph => (
-                self.env.final_obs_nodes(),
-                self.policy.spec().graph.n_nodes * self.policy.spec().graph.node_dim,
-            ),
+    /// Appends the normalised final observation of environment `e`'s episode that was
+    /// truncated in the last step.
+    fn final_observation(&self, e: usize, out: &mut Vec<f32>) {
+        let len = self.policy.features().len();
+        let raw = match self.policy.kind() {
+            PolicyKind::Mlp => self.env.final_obs_flat(),
+            PolicyKind::Graph => self.env.final_obs_nodes(),
         };
-        let mut x = Vec::with_capacity(envs.len() * len);
-        for &e in envs {
-            x.extend_from_slice(&raw[e * len..(e + 1) * len]);
-        }
+        let start = out.len();
+        out.extend_from_slice(&raw[e * len..(e + 1) * len]);
         if self.config.norm_obs {
             self.policy
                 .obs_normalizer()
-                .normalize(&mut x, self.config.clip_obs);
+                .normalize(&mut out[start..], self.config.clip_obs);
         }
-        Ok(inference.forward(&x, envs.len())?.value)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use std::sync::Arc;
+
+    use super::*;
+    use crate::loss::gaussian_logp;
+    use crate::robot::RobotSetup;
+
+    #[test]
+    fn learning_rate_anneals_linearly_to_one_nth_in_the_last_iteration() {
+        let mut cfg = PpoConfig {
+            learning_rate: 1e-3,
+            ..PpoConfig::default()
+        };
+        let lrs: Vec<f64> = (1..=4).map(|it| learning_rate(&cfg, it, 4)).collect();
+        for (got, want) in lrs.iter().zip([1e-3, 7.5e-4, 5e-4, 2.5e-4]) {
+            assert!((got - want).abs() < 1e-15, "{lrs:?}");
+        }
+        cfg.anneal_lr = false;
+        assert!((1..=4).all(|it| learning_rate(&cfg, it, 4) == 1e-3));
+    }
+
+    /// The rollout computes an action's log-probability from its noise ε; the update from
+    /// the stored action, mean and log-std. They must agree, or the first ratio is not 1.
+    #[test]
+    fn rollout_and_update_log_probabilities_agree() {
+        let mut rng = ChaCha8Rng::seed_from_u64(4);
+        let mut worst = 0.0f64;
+        for trial in 0..200 {
+            let nu = 1 + trial % 7;
+            let mean: Vec<f32> = (0..nu).map(|_| standard_normal(&mut rng) as f32).collect();
+            let log_std: Vec<f32> = (0..nu)
+                .map(|_| (0.8 * standard_normal(&mut rng) - 0.5) as f32)
+                .collect();
+            let mut action = vec![0.0f32; nu];
+            let from_noise = sample_action(&mean, &log_std, &mut rng, &mut action);
+            let from_action = gaussian_logp(&action, &mean, &log_std);
+            worst = worst.max((from_noise - from_action).abs());
+        }
+        // The only difference is the rounding of the action to f32.
+        assert!(worst < 1e-4, "largest difference {worst:e}");
+    }
+
+    fn hopper(horizon: usize) -> RobotSetup {
+        let path =
+            std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../assets/robots/hopper.xml");
+        let model = mjcf::parse_file(path).expect("starting hopper loads");
+        let mut robot = RobotSetup::new(
+            physics::TaskKind::Hopper,
+            Arc::new(model),
+            physics::Backend::Articulated,
+        );
+        robot.options.horizon = horizon;
+        robot
+    }
+
+    /// Every environment reaches the 4-step horizon at the last step of a 4-step rollout:
+    /// those steps must carry the critic's value of the episode's final observation (not of
+    /// the reset observation that follows), and no other step a bootstrap.
+    #[test]
+    fn truncated_episodes_bootstrap_with_the_value_of_their_final_observation() {
+        for (kind, shared) in [(PolicyKind::Mlp, false), (PolicyKind::Graph, true)] {
+            let cfg = PpoConfig {
+                num_envs: 3,
+                num_steps: 4,
+                num_minibatches: 1,
+                gnn_shared_trunk: shared,
+                ..PpoConfig::default()
+            };
+            let robot = hopper(4);
+            let env = robot.pool(3, 5).expect("pool");
+            let policy = Policy::new(kind, env.spec(), &cfg, 1).expect("policy");
+            let mut trainer = Trainer::new(policy, env, cfg.clone(), 2).expect("trainer");
+            let inference = trainer.policy.inference();
+            trainer.collect(&inference).expect("rollout");
+            let buf = &trainer.buffer;
+            let last = 3 * cfg.num_envs;
+            assert!(
+                buf.truncated[last..].iter().all(|&t| t),
+                "{kind}: all hit the horizon"
+            );
+            assert!(buf.truncated[..last].iter().all(|&t| !t));
+            assert!(buf.bootstrap[..last].iter().all(|&v| v == 0.0));
+            // The final observations, normalised as the rollout did, through the critic.
+            let mut finals = Vec::new();
+            for e in 0..cfg.num_envs {
+                trainer.final_observation(e, &mut finals);
+            }
+            let want = inference
+                .forward(&finals, cfg.num_envs)
+                .expect("values")
+                .value;
+            for (got, want) in buf.bootstrap[last..].iter().zip(&want) {
+                assert!(
+                    (got - want).abs() <= 1e-6 * (1.0 + want.abs()),
+                    "{kind}: {got} vs {want}"
+                );
+            }
+            // …which differ from the values of the observations the pool continues from.
+            let mut now = Vec::new();
+            trainer.observe(false, &mut now);
+            let next = inference.forward(&now, cfg.num_envs).expect("values").value;
+            assert_ne!(want, next);
+        }
     }
 }

@@ -176,8 +176,8 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     } else {
         let e = &summary.final_eval;
         println!(
-            "trained {} {} policy for {} steps in {:.0} s ({:.0} steps/s)",
-            summary.task, summary.policy, summary.steps, summary.seconds, summary.train_fps
+            "trained {} {} policy for {} steps in {:.0} s",
+            summary.task, summary.policy, summary.steps, summary.seconds
         );
         println!(
             "final: return {:.1} ± {:.1}, distance {:.2} ± {:.2} m, length {:.0} ({} episodes)",
@@ -189,6 +189,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             summary.best_step,
             args.out.join("best").display()
         );
+        println!("env_steps_per_s {:.0}", summary.env_steps_per_s);
     }
     Ok(ExitCode::SUCCESS)
 }
