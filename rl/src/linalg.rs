@@ -4,11 +4,11 @@
 //!
 //! Matrix products go to the `gemm` crate (already in the build through burn-flex), single
 //! threaded (`Parallelism::None`: parallelism is over gradient shards, so results do not depend
-//! on the thread count). Measured on this project's layer shapes (rows 32–1 700, widths 49–192)
-//! it was as fast as or faster than `matrixmultiply` and than a hand-written 6×16 AVX2 tile
-//! without packing, so there is no hand-written product here. Products with fewer than 8
-//! columns or a depth below 8 (the 3-wide action head, the 1-wide value output) use plain loops:
-//! there `gemm`'s packing costs more than the arithmetic.
+//! on the thread count). Measured on this project's layer shapes (rows 32–1 700, widths 1–192,
+//! all three transpose patterns of a forward and backward pass) it was as fast as or faster
+//! than `matrixmultiply` and than a hand-written 6×16 AVX2 tile without packing, and 5–10×
+//! faster than plain loops on the thin products (the 3-wide action head, the 1-wide value
+//! output), so there is no hand-written product here.
 
 use crate::config::Activation;
 use crate::fused::{multiversion, tanh_f32};
@@ -60,9 +60,6 @@ pub fn gemm(
     }
     let (ars, acs) = strides(op_a, m, k);
     let (brs, bcs) = strides(op_b, k, n);
-    if n < 8 || k < 8 {
-        return small(m, k, n, (a, ars, acs), (b, brs, bcs), c, accumulate);
-    }
     // SAFETY: the asserts above keep every index `i·rs + j·cs` of the three operands within
     // their slices (m·k, k·n, m·n elements), and `c` does not alias `a` or `b` (borrow rules).
     unsafe {
@@ -87,30 +84,6 @@ pub fn gemm(
             false,
             gemm::Parallelism::None,
         );
-    }
-}
-
-/// Plain loops for thin products (see the module documentation).
-fn small(
-    m: usize,
-    k: usize,
-    n: usize,
-    (a, ars, acs): (&[f32], usize, usize),
-    (b, brs, bcs): (&[f32], usize, usize),
-    c: &mut [f32],
-    accumulate: bool,
-) {
-    for i in 0..m {
-        let ci = &mut c[i * n..(i + 1) * n];
-        if !accumulate {
-            ci.fill(0.0);
-        }
-        for kk in 0..k {
-            let aik = a[i * ars + kk * acs];
-            for (j, cij) in ci.iter_mut().enumerate() {
-                *cij += aik * b[kk * brs + j * bcs];
-            }
-        }
     }
 }
 

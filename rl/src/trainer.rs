@@ -54,6 +54,54 @@ pub fn sample_action(mean: &[f32], log_std: &[f32], rng: &mut ChaCha8Rng, out: &
     logp
 }
 
+/// The outputs of one rollout step's forward pass.
+#[derive(Debug, Default)]
+struct StepOut {
+    mean: Vec<f32>,
+    log_std: Vec<f32>,
+    value: Vec<f32>,
+}
+
+/// A rollout step's forward pass over all environments. A graph network runs the first and the
+/// second half of the environments on two threads (a fixed split, so the result does not depend
+/// on the thread count); the MLP's pass is too small to be worth the fork.
+#[derive(Debug, Default)]
+struct StepForward {
+    halves: [InferenceBufs; 2],
+    out: StepOut,
+}
+
+impl StepForward {
+    fn run(&mut self, inference: &Inference, obs: &[f32], envs: usize, heads: Heads) -> &StepOut {
+        let [lo_bufs, hi_bufs] = &mut self.halves;
+        let out = &mut self.out;
+        let split = if inference.kind() == PolicyKind::Graph {
+            envs / 2
+        } else {
+            0
+        };
+        let feat = inference.feature_len();
+        let (lo, hi) = obs[..envs * feat].split_at(split * feat);
+        let (a, b) = if split == 0 {
+            (None, inference.forward_with(hi, envs, heads, hi_bufs))
+        } else {
+            rayon::join(
+                || Some(inference.forward_with(lo, split, heads, lo_bufs)),
+                || inference.forward_with(hi, envs - split, heads, hi_bufs),
+            )
+        };
+        out.mean.clear();
+        out.value.clear();
+        for ws in a.into_iter().chain([b]) {
+            out.mean.extend_from_slice(&ws.mean);
+            out.value.extend_from_slice(&ws.value);
+        }
+        out.log_std.clear();
+        out.log_std.extend_from_slice(&b.log_std);
+        out
+    }
+}
+
 /// Values of `count` normalised samples, in batches of [`VALUE_CHUNK`] on all threads (fixed
 /// batches, so the result does not depend on the thread count).
 fn critic_values(inference: &Inference, samples: &[f32], count: usize) -> Result<Vec<f32>> {
@@ -323,13 +371,13 @@ impl Trainer {
         self.buffer.clear();
         let mut obs = Vec::new();
         let mut actions = vec![0.0f32; e_n * nu];
-        let mut bufs = InferenceBufs::default();
+        let mut step = StepForward::default();
         // Normalised final observations of truncated episodes and their sample indices.
         let (mut finals, mut final_at) = (Vec::new(), Vec::new());
         let mut finished = 0usize;
         for t in 0..t_n {
             self.observe(true, &mut obs);
-            let out = inference.forward_with(&obs, e_n, heads, &mut bufs);
+            let out = step.run(inference, &obs, e_n, heads);
             if out.mean.iter().chain(&out.value).any(|v| !v.is_finite()) {
                 return Err(RlError::NonFinite("policy output during rollout".into()));
             }
