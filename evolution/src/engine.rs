@@ -17,7 +17,6 @@ use rayon::prelude::*;
 use crate::config::EvolutionConfig;
 use crate::critic::{Critic, CritiqueInput};
 use crate::error::{EvolutionError, Result};
-use crate::evaluate::pool::evaluate_all;
 use crate::evaluate::{EvalRequest, EvalResult, Evaluator, PretrainRequest};
 use crate::individual::{Individual, IndividualId, Timings, best_first};
 use crate::migration::migrate_ring;
@@ -183,14 +182,12 @@ impl Engine {
         EvalRequest {
             id: ind.id,
             task: self.config.task.clone(),
-            backend: self.config.backend,
             xml: ind.xml.clone(),
             parent_policy: parent_policy.map(|p| self.dir.abs(&p)),
             parent_fitness,
             stage1_threshold: f.stage1_threshold,
             finetune_steps: f.finetune_steps,
             episodes: f.episodes,
-            horizon: f.horizon,
             policy_out: self
                 .dir
                 .abs(&self.dir.policy_rel(&format!("{}.ckpt", ind.id))),
@@ -227,7 +224,6 @@ impl Engine {
             None => {
                 let req = PretrainRequest {
                     task: self.config.task.clone(),
-                    backend: self.config.backend,
                     seeds: valid.iter().map(|(_, v)| v.xml.clone()).collect(),
                     steps: self.config.fitness.pretrain_steps,
                     seed: derive_seed(self.config.seed, Purpose::Pretrain, &[]),
@@ -309,10 +305,12 @@ impl Engine {
                 )
             })
             .collect();
-        let workers = self.config.evaluation.effective_workers();
-        let results = evaluate_all(self.parts.evaluator.as_ref(), &requests, workers, &|| {
-            progress.evaluation_done()
-        });
+        let results =
+            self.parts
+                .evaluator
+                .evaluate_batch(&requests, self.config.evaluation.workers, &|| {
+                    progress.evaluation_done()
+                });
         state.evaluations += requests.len() as u64;
         let root = self.dir.root().to_path_buf();
         let rel = |p: Option<PathBuf>| {
@@ -364,7 +362,7 @@ impl Engine {
         }
         // critique accepted individuals (in parallel: an LLM critic is slow)
         if let Some(critic) = &self.parts.critic {
-            let task = self.config.task.as_str();
+            let task = &self.config.task;
             let models = self.parts.models.clone();
             let critiques: Vec<Option<crate::critic::Critique>> = cands
                 .par_iter()

@@ -105,11 +105,11 @@ fn an_invalid_answer_is_repaired_and_the_child_is_canonical() {
     let (url, seen) = server(vec![unactuated, format!("```xml\n{fixed}\n```")]);
     let cfg = config(&url);
     let dir = run_dir("repair");
-    let mut parts = setup::components(&cfg, setup::evaluator(&cfg, None)).unwrap();
+    let mut parts = setup::components(&cfg, setup::evaluator(&cfg, None).unwrap()).unwrap();
     llm_operators::install(&cfg, &dir, &mut parts).unwrap();
-    let bounds = DesignBounds::for_task("hopper");
+    let bounds = DesignBounds::for_task(&"hopper".parse().unwrap());
     let ctx = OperatorContext {
-        task: "hopper",
+        task: &"hopper".parse().unwrap(),
         bounds: &bounds,
         generation: 1,
         island: 0,
@@ -132,6 +132,17 @@ fn an_invalid_answer_is_repaired_and_the_child_is_canonical() {
         bodies[0].contains("thigh_joint"),
         "the parent's XML is in the prompt"
     );
+    // The system message states the bounds the validator enforces.
+    for line in DesignBounds::for_task(&tasks::TaskKind::Hopper.into())
+        .describe()
+        .lines()
+    {
+        let escaped = serde_json::to_string(line).unwrap();
+        assert!(
+            bodies[0].contains(escaped.trim_matches('"')),
+            "bound {line:?} missing from the prompt"
+        );
+    }
     let repair = bodies[1]
         .rsplit("The previous answer failed")
         .next()
@@ -150,11 +161,11 @@ fn a_model_that_never_answers_validly_is_rejected_with_every_reason() {
     let (url, _) = server(vec!["no XML here".into()]);
     let cfg = config(&url);
     let dir = run_dir("reject");
-    let mut parts = setup::components(&cfg, setup::evaluator(&cfg, None)).unwrap();
+    let mut parts = setup::components(&cfg, setup::evaluator(&cfg, None).unwrap()).unwrap();
     llm_operators::install(&cfg, &dir, &mut parts).unwrap();
-    let bounds = DesignBounds::for_task("hopper");
+    let bounds = DesignBounds::for_task(&"hopper".parse().unwrap());
     let ctx = OperatorContext {
-        task: "hopper",
+        task: &"hopper".parse().unwrap(),
         bounds: &bounds,
         generation: 1,
         island: 0,
@@ -178,14 +189,14 @@ fn the_critic_answer_becomes_the_critique() {
     ]);
     let cfg = config(&url);
     let dir = run_dir("critic");
-    let mut parts = setup::components(&cfg, setup::evaluator(&cfg, None)).unwrap();
+    let mut parts = setup::components(&cfg, setup::evaluator(&cfg, None).unwrap()).unwrap();
     llm_operators::install(&cfg, &dir, &mut parts).unwrap();
     let critic = parts.critic.unwrap();
     let c = critic
         .critique(&CritiqueInput {
             individual: &parent,
             model: None,
-            task: "hopper",
+            task: &"hopper".parse().unwrap(),
         })
         .unwrap();
     assert!(c.text.contains("Lengthen the leg"), "{}", c.text);
@@ -193,5 +204,27 @@ fn the_critic_answer_becomes_the_critique() {
         seen.lock().unwrap()[0].contains("1.25"),
         "the score is in the critic prompt"
     );
+    let _ = std::fs::remove_dir_all(dir);
+}
+
+#[test]
+fn the_preflight_prompt_is_a_crossover_of_k_copies_of_the_largest_seed() {
+    let (xml, _) = hopper();
+    let cfg = config("http://127.0.0.1:9/v1");
+    let dir = run_dir("largest");
+    let mut parts = setup::components(&cfg, setup::evaluator(&cfg, None).unwrap()).unwrap();
+    let handle = llm_operators::install(&cfg, &dir, &mut parts).unwrap();
+    let prompt = handle.largest_prompt(&["<mujoco model=\"small\"/>".to_string(), xml.clone()], 4);
+    assert_eq!(prompt.len(), 2);
+    assert_eq!(
+        prompt[1]
+            .content
+            .matches("Sampled Morphology Information")
+            .count(),
+        3
+    );
+    assert_eq!(prompt[1].content.matches("thigh_joint").count() % 4, 0);
+    assert!(!prompt[1].content.contains("small"));
+    assert!(handle.halted().is_none());
     let _ = std::fs::remove_dir_all(dir);
 }

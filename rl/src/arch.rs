@@ -6,7 +6,7 @@
 //! order in which [`init`] draws them, so a seed gives the same initial network as the burn
 //! constructors did.
 
-use physics::MAX_ACTUATORS_PER_NODE;
+use tasks::MAX_ACTUATORS_PER_NODE;
 use rand_chacha::ChaCha8Rng;
 
 use crate::config::{Activation, PolicyKind, PpoConfig};

@@ -14,7 +14,7 @@
 use burn::module::{Module, ModuleVisitor, Param};
 use burn::optim::GradientsParams;
 use burn::tensor::{Device, Int, Tensor, TensorData, activation};
-use physics::{GraphSpec, MAX_ACTUATORS_PER_NODE};
+use tasks::{GraphSpec, MAX_ACTUATORS_PER_NODE};
 
 use crate::arch::{DenseAt, NetShape, Nets, TrunkAt};
 use crate::config::Activation;

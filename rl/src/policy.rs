@@ -6,9 +6,9 @@
 //! ([`crate::nets`]) are built from the parameters only for checkpoints and as the reference.
 
 use burn::tensor::Device;
-use physics::{EnvSpec, MAX_ACTUATORS_PER_NODE, Observation};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
+use tasks::{EnvSpec, MAX_ACTUATORS_PER_NODE, Observation};
 
 use crate::arch::{Layout, NetShape};
 use crate::config::{Activation, PolicyKind, PpoConfig};

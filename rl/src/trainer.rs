@@ -8,9 +8,9 @@
 use std::collections::VecDeque;
 use std::time::Instant;
 
-use physics::tasks::{EpisodeStats, VecEnv};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
+use tasks::{EpisodeStats, VecEnv};
 
 use rayon::prelude::*;
 
@@ -511,13 +511,9 @@ mod tests {
         let path =
             std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../assets/robots/hopper.xml");
         let model = mjcf::parse_file(path).expect("starting hopper loads");
-        let mut robot = RobotSetup::new(
-            physics::TaskKind::Hopper,
-            Arc::new(model),
-            physics::Backend::Articulated,
-        );
-        robot.options.horizon = horizon;
-        robot
+        let task = tasks::BuiltinTask::new(tasks::TaskKind::Hopper, physics::Backend::Articulated)
+            .with_horizon(horizon);
+        RobotSetup::new(Arc::new(task), Arc::new(model))
     }
 
     /// Every environment reaches the 4-step horizon at the last step of a 4-step rollout:

@@ -7,7 +7,7 @@
 //! dense `[N, N]` products, into one `[N·B, 3D]` buffer that one matrix product with the
 //! stored `[3D, D]` weight consumes (one product with depth 3D is faster than three of depth D).
 
-use physics::{GraphSpec, MAX_ACTUATORS_PER_NODE};
+use tasks::{GraphSpec, MAX_ACTUATORS_PER_NODE};
 
 use super::{
     Heads, Net, OutputGrads, Workspace, dense_backward, dense_forward, stack_backward,
