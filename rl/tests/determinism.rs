@@ -71,8 +71,12 @@ fn curve_does_not_depend_on_the_thread_count() {
         .num_threads(2)
         .build()
         .expect("pool");
-    let (a, wa) = one.install(|| run(PolicyKind::Graph, 3));
-    let (b, wb) = two.install(|| run(PolicyKind::Graph, 3));
-    assert_eq!(bits(&curve(&a)), bits(&curve(&b)));
-    assert_eq!(wa, wb);
+    // Both policies: the graph rollout forward runs on two halves of the environments, and
+    // every update sums its gradient shards in a fixed order, whatever the pool's size.
+    for kind in [PolicyKind::Mlp, PolicyKind::Graph] {
+        let (a, wa) = one.install(|| run(kind, 3));
+        let (b, wb) = two.install(|| run(kind, 3));
+        assert_eq!(bits(&curve(&a)), bits(&curve(&b)), "{kind}: curves differ");
+        assert_eq!(wa, wb, "{kind}: final policies differ");
+    }
 }
