@@ -6,8 +6,8 @@
 //! order in which [`init`] draws them, so a seed gives the same initial network as the burn
 //! constructors did.
 
-use tasks::MAX_ACTUATORS_PER_NODE;
 use rand_chacha::ChaCha8Rng;
+use tasks::MAX_ACTUATORS_PER_NODE;
 
 use crate::config::{Activation, PolicyKind, PpoConfig};
 use crate::init::orthogonal;
