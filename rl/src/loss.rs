@@ -122,7 +122,7 @@ pub fn ppo_loss(
     let mut dls = vec![0.0f64; nu];
     let mut t = LossTerms::default();
     let mut z = vec![0.0f64; nu];
-    for b in 0..b_n {
+    for (b, &v) in value.iter().enumerate() {
         let mut sq = 0.0;
         for k in 0..nu {
             let i = b * nu + k;
@@ -140,7 +140,7 @@ pub fn ppo_loss(
             dls[k] += g * (z[k] * z[k] - 1.0);
         }
         let (vl, dv) = value_term(
-            value[b] as f64,
+            v as f64,
             samples.returns[b] as f64,
             samples.old_values[b] as f64,
             c,
