@@ -37,6 +37,14 @@ impl TaskKind {
         TaskKind::Gap,
     ];
 
+    /// Unit vector in the ground plane (x, y) along which the task rewards progress and the
+    /// score is measured: +x for all four benchmarks (their reward is the root's x velocity).
+    pub fn forward(self) -> [f64; 2] {
+        match self {
+            TaskKind::Hopper | TaskKind::Ant | TaskKind::Swimmer | TaskKind::Gap => [1.0, 0.0],
+        }
+    }
+
     /// The lowercase name used on the command line and in files.
     pub fn name(self) -> &'static str {
         match self {
@@ -122,9 +130,12 @@ pub struct StepInfo {
     /// Control cost subtracted this step (≥ 0).
     pub ctrl_cost: f64,
     /// Euclidean distance of the root body from where the episode started, in the ground
-    /// plane (m) — the paper's fitness.
+    /// plane (m), in any direction (diagnostics; falling and going backwards count).
     pub distance: f64,
-    /// Displacement along +x since the episode started (m).
+    /// Signed displacement of the root body along the task's forward direction
+    /// ([`TaskKind::forward`]) since the episode started (m). This is the score everywhere —
+    /// proxy fitness, final evaluation, reports and viewer: falling forward earns at most a
+    /// body length, going backwards is negative.
     pub forward_displacement: f64,
     /// Control steps survived so far in this episode.
     pub steps: usize,

@@ -17,7 +17,8 @@ pub struct EpisodeResult {
     pub episode_return: f64,
     /// Final distance of the root from its start in the ground plane (m).
     pub distance: f64,
-    /// Final displacement along +x (m).
+    /// Final signed displacement of the root along the task's forward direction (m): the
+    /// score (see [`physics::StepInfo::forward_displacement`]).
     pub forward_displacement: f64,
     /// Control steps.
     pub length: usize,
@@ -34,7 +35,8 @@ pub struct EvalStats {
     pub return_mean: f64,
     /// Standard deviation of the return (population).
     pub return_std: f64,
-    /// Mean final distance (m) — the paper's fitness.
+    /// Mean final ground distance from the start in any direction (m); the score is
+    /// [`EvalStats::score`] (signed forward displacement), not this.
     pub distance_mean: f64,
     /// Standard deviation of the distance (m).
     pub distance_std: f64,
@@ -58,6 +60,23 @@ pub fn mean_std(v: &[f64]) -> (f64, f64) {
 }
 
 impl EvalStats {
+    /// The score: mean and standard deviation over episodes of the signed forward
+    /// displacement (m) — what the proxy fitness, the final evaluation and the reports rank
+    /// by. Falling, diving or walking backwards does not score.
+    pub fn score(&self) -> (f64, f64) {
+        let v: Vec<f64> = self
+            .per_episode
+            .iter()
+            .map(|e| e.forward_displacement)
+            .collect();
+        mean_std(&v)
+    }
+
+    /// Mean of [`EvalStats::score`].
+    pub fn score_mean(&self) -> f64 {
+        self.score().0
+    }
+
     /// Summarises episodes.
     pub fn from_episodes(per_episode: Vec<EpisodeResult>) -> Self {
         let col = |f: fn(&EpisodeResult) -> f64| per_episode.iter().map(f).collect::<Vec<_>>();

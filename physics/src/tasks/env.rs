@@ -259,7 +259,6 @@ pub struct LocomotionTask {
     qpos: Vec<f64>,
     qvel: Vec<f64>,
     start: [f64; 2],
-    start_x: f64,
     steps: usize,
     /// The episode ended (or the simulation failed): `step` refuses until `reset`.
     needs_reset: bool,
@@ -282,7 +281,6 @@ impl LocomotionTask {
             qpos: vec![0.0; nq],
             qvel: vec![0.0; nv],
             start: [0.0; 2],
-            start_x: 0.0,
             steps: 0,
             needs_reset: true,
         }
@@ -303,12 +301,13 @@ impl LocomotionTask {
     fn info(&self, root: &RootState, terms: reward::RewardTerms) -> StepInfo {
         let dx = root.pos[0] - self.start[0];
         let dy = root.pos[1] - self.start[1];
+        let [fx, fy] = self.setup.spec.task.forward();
         StepInfo {
             forward_reward: terms.forward,
             alive_bonus: terms.alive,
             ctrl_cost: terms.ctrl_cost,
             distance: (dx * dx + dy * dy).sqrt(),
-            forward_displacement: root.pos[0] - self.start_x,
+            forward_displacement: dx * fx + dy * fy,
             steps: self.steps,
         }
     }
@@ -360,7 +359,6 @@ impl Task for LocomotionTask {
         self.steps = 0;
         let root = self.refresh_obs();
         self.start = [root.pos[0], root.pos[1]];
-        self.start_x = root.pos[0];
         self.needs_reset = false;
         Ok(())
     }
