@@ -11,6 +11,11 @@ pub struct RunningMeanStd {
     pub var: Vec<f64>,
     /// Number of samples seen (starts at a tiny positive value, as in cleanrl).
     pub count: f64,
+    /// Lower bound on each feature's scale (empty: none). Design features of the graph
+    /// policy get physical scales here, so that a small change of a limb is not many standard
+    /// deviations of a statistic pooled over one robot's nearly identical limbs.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub floor: Vec<f64>,
 }
 
 /// Added to the variance before taking the square root.
@@ -28,7 +33,17 @@ impl RunningMeanStd {
             mean: vec![0.0; dim],
             var: vec![1.0; dim],
             count: 1e-4,
+            floor: Vec::new(),
         }
+    }
+
+    /// The same statistics with a lower bound on each feature's scale (`floor.len()` must be
+    /// the number of features, or 0 for none).
+    pub fn with_floor(mut self, floor: Vec<f64>) -> Self {
+        if floor.len() == self.dim() {
+            self.floor = floor;
+        }
+        self
     }
 
     /// Number of features.
@@ -84,8 +99,12 @@ impl RunningMeanStd {
         let inv: Vec<f64> = self
             .var
             .iter()
-            .map(|&v| {
-                if v < CONSTANT_VAR {
+            .enumerate()
+            .map(|(i, &v)| {
+                let floor = self.floor.get(i).copied().unwrap_or(0.0);
+                if floor > 0.0 {
+                    1.0 / (v + VAR_EPS).sqrt().max(floor)
+                } else if v < CONSTANT_VAR {
                     1.0
                 } else {
                     1.0 / (v + VAR_EPS).sqrt()

@@ -137,11 +137,17 @@ impl Policy {
                 (PolicyNet::Graph(net), Some(tree), spec.graph.node_dim)
             }
         };
+        let mut obs_norm = RunningMeanStd::new(dim);
+        if kind == PolicyKind::Graph
+            && let Some(floor) = physics::tasks::node_std_floor(spec.task, dim)
+        {
+            obs_norm = obs_norm.with_floor(floor);
+        }
         Ok(Policy {
             net,
             spec: spec.clone(),
             tree,
-            obs_norm: RunningMeanStd::new(dim),
+            obs_norm,
             return_stats: RunningMeanStd::new(1),
             steps_trained: 0,
             config: config.clone(),

@@ -15,6 +15,7 @@ use mjcf::Model;
 
 use crate::sim::{Backend, SimError};
 use crate::task::{Task, TaskKind};
+use observation::{ObsLayout, RootBlock};
 
 pub mod ant;
 pub mod env;
@@ -96,6 +97,22 @@ pub fn definition(kind: TaskKind) -> &'static TaskDef {
         TaskKind::Swimmer => &swimmer::DEF,
         TaskKind::Gap => &gap::DEF,
     }
+}
+
+/// [`ObsLayout::std_floor`] of task `kind`'s node features (`node_dim` wide: the gap phase is
+/// included when the task observes it), or `None` when `node_dim` is not one of the task's
+/// layouts.
+pub fn node_std_floor(kind: TaskKind, node_dim: usize) -> Option<Vec<f64>> {
+    let root = match definition(kind).root {
+        RootKind::PlanarXZ => RootBlock::PlanarXZ,
+        RootKind::PlanarXY => RootBlock::PlanarXY,
+        RootKind::Free => RootBlock::Free,
+    };
+    [false, true]
+        .into_iter()
+        .map(|phase| ObsLayout { root, phase })
+        .find(|l| l.node_dim() == node_dim)
+        .map(|l| l.std_floor())
 }
 
 /// Builds task `kind` for the robot in `model` on `backend`. The model is copied into the task's

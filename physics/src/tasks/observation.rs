@@ -76,6 +76,29 @@ impl ObsLayout {
         self.root.width() + 2 * n_joints + usize::from(self.phase)
     }
 
+    /// A lower bound on the normalisation scale of each node feature, in the feature's own
+    /// units: physical scales for the design features (body offsets and heights 0.2 m, limb
+    /// vector 0.2 m, radius 0.05 m, mass fraction 0.1, gear 50, axis, limited flag and range
+    /// 0.5) and 0 for the state features. A running standard deviation pooled over one robot's
+    /// nodes is tiny for a design feature (every limb of a seed has nearly the same radius), so
+    /// without the floor a child that changes it by 0.02 m looks several standard deviations
+    /// away from anything the policy was trained on.
+    pub fn std_floor(&self) -> Vec<f64> {
+        let mut f = vec![0.0; self.node_dim()];
+        let bo = self.body_off();
+        f[bo..bo + 4].fill(0.2);
+        f[bo + 4..bo + 7].fill(0.2);
+        f[bo + 7] = 0.05;
+        f[bo + 8] = 0.1;
+        for k in 0..MAX_ACTUATORS_PER_NODE {
+            let so = self.slot_off() + k * SLOT_WIDTH;
+            f[so] = 0.5;
+            f[so + 3] = 0.5;
+            f[so + 4..so + SLOT_WIDTH].fill(0.5);
+        }
+        f
+    }
+
     fn root_off(&self) -> usize {
         DEPTH_SLOTS
     }
