@@ -11,6 +11,7 @@ pub mod evaluate;
 pub mod fused;
 pub mod init;
 pub mod metrics;
+pub mod multi;
 pub mod nets;
 pub mod normalizer;
 pub mod policy;
