@@ -41,6 +41,8 @@ enum Command {
     Evolve(cmd::evolve::Args),
     /// Retrain a run's top designs from scratch over several seeds.
     Final(cmd::final_eval::Args),
+    /// How well the proxy fitness ranks designs compared with training from scratch.
+    Calibrate(Box<cmd::calibrate::Args>),
     /// Compare operators under the same evaluation budget.
     Experiment(Box<cmd::experiment::Args>),
     /// Write plots, morphology pictures and a Markdown report for a run.
@@ -65,6 +67,7 @@ fn main() -> ExitCode {
         Command::Diversity(args) => cmd::diversity::run(args),
         Command::Evolve(args) => cmd::evolve::run(args),
         Command::Final(args) => cmd::final_eval::run(args),
+        Command::Calibrate(args) => cmd::calibrate::run(*args),
         Command::Experiment(args) => cmd::experiment::run(*args),
         Command::Report(args) => cmd::report::run(args),
         Command::View(args) => cmd::view::run(args),

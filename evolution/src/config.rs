@@ -103,24 +103,102 @@ impl Default for MigrationConfig {
     }
 }
 
-/// The two-stage proxy fitness (§4.2, Appendix F).
+/// How a candidate's proxy fitness is computed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum ProxyKind {
+    /// The paper's policy reuse (§4.2): stage 1 drives the candidate zero-shot with the start
+    /// policy (π0 or the parent's); stage 2 fine-tunes a copy of it for `finetune_steps`.
+    Reuse,
+    /// The baseline every reuse proxy must beat at equal cost: a fresh MLP trained from
+    /// scratch on the candidate for `finetune_steps` (no π0, no stage 1).
+    Scratch,
+}
+
+impl ProxyKind {
+    /// The lowercase name used in files and on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            ProxyKind::Reuse => "reuse",
+            ProxyKind::Scratch => "scratch",
+        }
+    }
+
+    /// Whether the proxy needs the base controller π0.
+    pub fn needs_pi0(self) -> bool {
+        self == ProxyKind::Reuse
+    }
+}
+
+impl std::fmt::Display for ProxyKind {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl std::str::FromStr for ProxyKind {
+    type Err = String;
+    fn from_str(s: &str) -> std::result::Result<Self, Self::Err> {
+        match s {
+            "reuse" => Ok(ProxyKind::Reuse),
+            "scratch" => Ok(ProxyKind::Scratch),
+            other => Err(format!(
+                "unknown proxy `{other}` (expected reuse or scratch)"
+            )),
+        }
+    }
+}
+
+/// Which policy a reuse proxy starts a child from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum StartPolicy {
+    /// The shared base controller π0 for every candidate: every candidate gets the same
+    /// training cost, so a child is compared with the seeds and with other lineages on equal
+    /// terms, and a design's score does not depend on how it was reached.
+    Pi0,
+    /// The first parent's fine-tuned policy (the literal reading of §4.2): a child of
+    /// generation g carries about g × `finetune_steps` more training than a seed — lineage
+    /// bias, kept for comparison.
+    Parent,
+}
+
+impl StartPolicy {
+    /// The lowercase name used in files.
+    pub fn name(self) -> &'static str {
+        match self {
+            StartPolicy::Pi0 => "pi0",
+            StartPolicy::Parent => "parent",
+        }
+    }
+}
+
+/// The proxy fitness (§4.2, Appendix F). The score of every stage is the mean signed forward
+/// displacement (m) over deterministic episodes ([`rl::EvalStats::score`]).
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct FitnessConfig {
-    /// PPO environment steps to train the base controller π0 on the seed designs
-    /// (default: 20 000).
+    /// Reuse (π0, two stages; the paper's) or scratch (a fresh MLP per candidate)
+    /// (default: reuse).
+    pub proxy: ProxyKind,
+    /// The policy a reuse proxy starts a child from (default: pi0).
+    pub start: StartPolicy,
+    /// PPO environment steps to train the base controller π0 on all seed designs,
+    /// interleaved (default: 20 000).
     pub pretrain_steps: u64,
     /// Load π0 from this directory instead of training it (default: none).
     pub pi0: Option<PathBuf>,
-    /// PPO environment steps of stage-2 fine-tuning of the parent's policy on a child
-    /// (default: 4 096).
+    /// PPO environment steps of stage 2 per candidate: fine-tuning the start policy (reuse) or
+    /// training a fresh MLP (scratch) (default: 4 096).
     pub finetune_steps: u64,
-    /// A child whose stage-1 (zero-shot) score is below this fraction of its parent's fitness
-    /// stops after stage 1 (default: 0.3).
+    /// A child whose stage-1 (zero-shot) score is below this fraction of its parent's
+    /// (positive) fitness stops after stage 1 (default: 0.3).
     pub stage1_threshold: f64,
-    /// Evaluation episodes per score (deterministic policy, different reset noise)
+    /// Evaluation episodes of the stage-2 score (deterministic policy, different reset noise)
     /// (default: 2).
     pub episodes: usize,
+    /// Evaluation episodes of the stage-1 score (default: 2).
+    pub stage1_episodes: usize,
     /// Control steps per evaluation episode (default: 1000, the paper's horizon).
     pub horizon: usize,
     /// PPO settings of pretraining and fine-tuning (default: `rl::PpoConfig::default()`).
@@ -130,11 +208,14 @@ pub struct FitnessConfig {
 impl Default for FitnessConfig {
     fn default() -> Self {
         FitnessConfig {
+            proxy: ProxyKind::Reuse,
+            start: StartPolicy::Pi0,
             pretrain_steps: 20_000,
             pi0: None,
             finetune_steps: 4_096,
             stage1_threshold: 0.3,
             episodes: 2,
+            stage1_episodes: 2,
             horizon: 1000,
             ppo: rl::PpoConfig::default(),
         }
@@ -325,8 +406,8 @@ impl EvolutionConfig {
         if !f.stage1_threshold.is_finite() {
             problems.push("fitness.stage1_threshold must be finite".into());
         }
-        if f.episodes == 0 {
-            problems.push("fitness.episodes must be at least 1".into());
+        if f.episodes == 0 || f.stage1_episodes == 0 {
+            problems.push("fitness.episodes and fitness.stage1_episodes must be at least 1".into());
         }
         if f.horizon == 0 {
             problems.push("fitness.horizon must be at least 1".into());

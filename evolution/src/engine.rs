@@ -14,7 +14,7 @@ use std::time::Instant;
 use rand::RngExt;
 use rayon::prelude::*;
 
-use crate::config::EvolutionConfig;
+use crate::config::{EvolutionConfig, StartPolicy};
 use crate::critic::{Critic, CritiqueInput};
 use crate::error::{EvolutionError, Result};
 use crate::evaluate::pool::evaluate_all;
@@ -26,7 +26,7 @@ use crate::population::Population;
 use crate::progress::Progress;
 use crate::rng::{Purpose, derive_seed, stream};
 use crate::rundir::{GenerationRow, RunDir, RunState, STATE_VERSION};
-use crate::sampling::sample_pool;
+use crate::sampling::{Role, pick_parent, sample_pool};
 use crate::validate::Validator;
 
 /// Structural distance between two individuals (normalised tree edit distance for MJCF).
@@ -93,9 +93,26 @@ pub struct Engine {
 /// A candidate between creation and evaluation.
 struct Candidate {
     ind: Individual,
-    /// The policy and fitness stage 1 uses (the first parent's).
+    /// The policy stage 1 and 2 start from (π0, or the first parent's).
     parent_policy: Option<PathBuf>,
+    /// The first parent's fitness (the stage-1 bar).
     parent_fitness: Option<f64>,
+}
+
+impl Candidate {
+    /// The fitness-cache key: the design and the policy its evaluation starts from, so a
+    /// design reached from another parent never reuses a score earned from another start.
+    fn cache_key(&self) -> String {
+        cache_key(&self.ind.xml_hash, self.parent_policy.as_deref())
+    }
+}
+
+/// The fitness-cache key of a design (canonical hash) evaluated from `start`.
+pub fn cache_key(hash: &str, start: Option<&std::path::Path>) -> String {
+    match start {
+        Some(p) => format!("{hash}@{}", p.display()),
+        None => format!("{hash}@-"),
+    }
 }
 
 impl Engine {
@@ -185,11 +202,13 @@ impl Engine {
             task: self.config.task.clone(),
             backend: self.config.backend,
             xml: ind.xml.clone(),
+            proxy: f.proxy,
             parent_policy: parent_policy.map(|p| self.dir.abs(&p)),
             parent_fitness,
             stage1_threshold: f.stage1_threshold,
             finetune_steps: f.finetune_steps,
             episodes: f.episodes,
+            stage1_episodes: f.stage1_episodes,
             horizon: f.horizon,
             policy_out: self
                 .dir
@@ -220,11 +239,12 @@ impl Engine {
                 format!("no seed design is valid: {}", rejected_seeds.join("; "))
             }));
         }
-        progress.phase("base controller π0");
         let pi0_rel = self.dir.policy_rel("pi0.ckpt");
         let pi0 = match &self.config.fitness.pi0 {
-            Some(p) => p.clone(),
+            _ if !self.config.fitness.proxy.needs_pi0() => None,
+            Some(p) => Some(p.clone()),
             None => {
+                progress.phase("base controller π0");
                 let req = PretrainRequest {
                     task: self.config.task.clone(),
                     backend: self.config.backend,
@@ -237,7 +257,7 @@ impl Engine {
                     .evaluator
                     .pretrain(&req)
                     .map_err(EvolutionError::Pretrain)?;
-                pi0_rel
+                Some(pi0_rel)
             }
         };
         // spread: slot k takes seed k mod s and island k mod m, for max(m, s) slots
@@ -256,7 +276,7 @@ impl Engine {
             next_id += 1;
             cands.push(Candidate {
                 ind,
-                parent_policy: Some(pi0.clone()),
+                parent_policy: pi0.clone(),
                 parent_fitness: None,
             });
         }
@@ -265,7 +285,7 @@ impl Engine {
             generation: 0,
             next_id,
             population: Population::new(m, self.config.island_size),
-            pi0: Some(pi0),
+            pi0,
             cache: Default::default(),
             evaluations: 0,
             rejected: 0,
@@ -287,15 +307,17 @@ impl Engine {
         cands: &mut [Candidate],
         progress: &dyn Progress,
     ) -> Vec<Individual> {
-        // cache hits and duplicates within this batch: evaluate each hash once
-        let mut first_of: HashMap<String, usize> = HashMap::new();
+        // cache hits and duplicates within this batch: evaluate each (design, start policy)
+        // once
+        let keys: Vec<String> = cands.iter().map(Candidate::cache_key).collect();
+        let mut first_of: HashMap<&str, usize> = HashMap::new();
         let mut to_run: Vec<usize> = Vec::new();
         for (i, c) in cands.iter().enumerate() {
-            if c.ind.rejection_reason.is_some() || state.cache.contains_key(&c.ind.xml_hash) {
+            if c.ind.rejection_reason.is_some() || state.cache.contains_key(&keys[i]) {
                 continue;
             }
-            if !first_of.contains_key(&c.ind.xml_hash) {
-                first_of.insert(c.ind.xml_hash.clone(), i);
+            if !first_of.contains_key(keys[i].as_str()) {
+                first_of.insert(&keys[i], i);
                 to_run.push(i);
             }
         }
@@ -318,19 +340,19 @@ impl Engine {
         let rel = |p: Option<PathBuf>| {
             p.map(|p| p.strip_prefix(&root).map(|r| r.to_path_buf()).unwrap_or(p))
         };
-        let mut fresh: HashMap<String, EvalResult> = HashMap::new();
+        let mut fresh: HashMap<&str, EvalResult> = HashMap::new();
         for (&i, mut r) in to_run.iter().zip(results) {
             r.policy = rel(r.policy.take());
-            fresh.insert(cands[i].ind.xml_hash.clone(), r);
+            fresh.insert(&keys[i], r);
         }
         for (idx, c) in cands.iter_mut().enumerate() {
             if c.ind.rejection_reason.is_some() {
                 continue;
             }
-            let hash = c.ind.xml_hash.clone();
-            let (r, cached) = if let Some(r) = fresh.get(&hash) {
-                (r.clone(), first_of.get(&hash) != Some(&idx))
-            } else if let Some(r) = state.cache.get(&hash) {
+            let key = keys[idx].as_str();
+            let (r, cached) = if let Some(r) = fresh.get(key) {
+                (r.clone(), first_of.get(key) != Some(&idx))
+            } else if let Some(r) = state.cache.get(key) {
                 (r.clone(), true)
             } else {
                 (EvalResult::failed("no evaluation result"), false)
@@ -356,10 +378,10 @@ impl Engine {
                 }
             }
         }
-        // remember fresh results (successful ones) for later identical designs
-        for (hash, r) in fresh {
+        // remember fresh results (successful ones) for later identical requests
+        for (key, r) in fresh {
             if r.error.is_none() && r.fitness.is_some() {
-                state.cache.insert(hash, r);
+                state.cache.insert(key.to_string(), r);
             }
         }
         // critique accepted individuals (in parallel: an LLM critic is slow)
@@ -412,6 +434,7 @@ impl Engine {
             island: usize,
             slot: usize,
             parents: Vec<Individual>,
+            roles: Vec<Role>,
         }
         let mut plans = Vec::new();
         for island in &state.population.islands {
@@ -432,24 +455,31 @@ impl Engine {
                     Purpose::Operator,
                     &[g as u64, island.index as u64, slot as u64, 0],
                 );
-                let first = &members[pool[slot % pool.len()].0];
+                let Some((first_idx, first_role)) = pick_parent(&pool, &cfg.sampling, &mut rng)
+                else {
+                    continue;
+                };
+                let first = &members[first_idx];
                 let mut parents = vec![first.clone()];
+                let mut roles = vec![first_role];
                 if self.parts.crossover.is_some()
                     && pool.len() >= 2
                     && rng.random_bool(cfg.crossover_rate)
                 {
-                    let others: Vec<usize> = pool
+                    let others: Vec<(usize, Role)> = pool
                         .iter()
-                        .map(|p| p.0)
-                        .filter(|&i| members[i].id != first.id)
+                        .copied()
+                        .filter(|&(i, _)| members[i].id != first.id)
                         .collect();
-                    let other = others[rng.random_range(0..others.len())];
+                    let (other, role) = others[rng.random_range(0..others.len())];
                     parents.push(members[other].clone());
+                    roles.push(role);
                 }
                 plans.push(Plan {
                     island: island.index,
                     slot,
                     parents,
+                    roles,
                 });
             }
         }
@@ -498,6 +528,7 @@ impl Engine {
                 };
                 let operator_s = t0.elapsed().as_secs_f64();
                 let mut ind = Individual {
+                    parent_roles: plan.roles.clone(),
                     guidance: if plan.parents.len() >= 2 {
                         None
                     } else {
@@ -567,10 +598,14 @@ impl Engine {
                     .iter()
                     .find(|m| m.id == p)
             });
-            cands.push(Candidate {
-                parent_policy: parent
+            let parent_policy = match cfg.fitness.start {
+                StartPolicy::Pi0 => state.pi0.clone(),
+                StartPolicy::Parent => parent
                     .and_then(|p| p.policy.clone())
                     .or_else(|| state.pi0.clone()),
+            };
+            cands.push(Candidate {
+                parent_policy,
                 parent_fitness: parent.and_then(|p| p.fitness),
                 ind,
             });

@@ -40,6 +40,10 @@ pub struct Individual {
     /// Parent ids (empty for seeds; one for a mutation or a migrant copy; several for a
     /// crossover).
     pub parents: Vec<IndividualId>,
+    /// Why each parent was in the parent pool (elite, diverse, random), in `parents` order
+    /// (empty for seeds and migrants).
+    #[serde(default)]
+    pub parent_roles: Vec<crate::sampling::Role>,
     /// What made it: `seed`, `migration`, or `<operator>:<edit>` (e.g. `builtin:scale_length`).
     pub operator: String,
     /// Canonical XML (the genotype), or the raw text when it did not parse.
@@ -91,6 +95,7 @@ impl Individual {
             generation,
             island,
             parents,
+            parent_roles: Vec::new(),
             operator: operator.into(),
             xml: String::new(),
             xml_hash: String::new(),

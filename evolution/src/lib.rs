@@ -40,6 +40,7 @@ pub mod stats;
 pub mod tasks;
 pub mod ted_distance;
 pub mod validate;
+pub mod variants;
 
 pub use config::{EvolutionConfig, OperatorKind};
 pub use engine::{Components, Distance, Engine, ModelSource, SeedDesign};

@@ -1,10 +1,14 @@
-//! The paper's two-stage proxy fitness with PPO (§4.2, Appendix F), on the four benchmarks:
-//! π0 is a graph policy trained on the seed designs (one after another); stage 1 drives a
-//! child zero-shot with its parent's policy (re-bound to the child's tree) → F1; a child below
-//! the threshold relative to its parent stops there; stage 2 fine-tunes a copy of the parent's
-//! policy on the child for N steps → F2, the fitness, and saves that policy for the child's
-//! children. Fitness is the mean distance travelled (the paper's score). The final policy's
-//! rollout statistics go to the critic.
+//! The proxy fitness with PPO (§4.2, Appendix F), on the four benchmarks, in two kinds:
+//!
+//! * **reuse** (the paper's): π0 is a graph policy trained on all seed designs, interleaved
+//!   ([`rl::multi::train_interleaved`]); stage 1 drives a candidate zero-shot with its start
+//!   policy (π0, or the parent's with `start = parent`) → F1; a child below the threshold
+//!   relative to its parent stops there; stage 2 fine-tunes a copy of the start policy on the
+//!   candidate for N steps → F2, the fitness, and saves that policy.
+//! * **scratch** (the baseline): a fresh MLP trained on the candidate for N steps → F2.
+//!
+//! Every score is the mean signed forward displacement over deterministic episodes
+//! ([`rl::EvalStats::score`]). The final policy's rollout statistics go to the critic.
 
 use std::path::PathBuf;
 use std::sync::Arc;
@@ -12,11 +16,28 @@ use std::time::Instant;
 
 use physics::tasks::TaskOptions;
 use physics::{Backend, TaskKind};
-use rl::{Checkpoint, Flow, Policy, PolicyKind, PpoConfig, RobotSetup};
+use rl::{Checkpoint, EvalStats, Flow, Policy, PolicyKind, PpoConfig, RobotSetup};
 
 use crate::codec;
+use crate::config::ProxyKind;
 use crate::evaluate::{EvalRequest, EvalResult, Evaluator, PretrainRequest, passes_stage1};
 use crate::stats::{RolloutStats, collect};
+
+/// The file in π0's checkpoint directory that logs its interleaved training.
+pub const PRETRAIN_LOG: &str = "pretrain.json";
+
+/// One chunk of π0's training, as logged in [`PRETRAIN_LOG`].
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct PretrainChunk {
+    /// Index of the seed design trained on (in the request's order).
+    pub seed_design: usize,
+    /// Environment steps π0 had been trained for at the chunk's end.
+    pub policy_steps: u64,
+    /// Learning rate of the chunk's last iteration.
+    pub learning_rate: f64,
+    /// Mean training return of recent episodes (none before the first finished episode).
+    pub episode_return: Option<f64>,
+}
 
 /// PPO-based evaluator for the built-in tasks.
 #[derive(Debug, Clone)]
@@ -88,36 +109,161 @@ fn save_atomic(ckpt: &Checkpoint, out: &std::path::Path) -> Result<(), String> {
     std::fs::rename(&tmp, out).map_err(|e| format!("{}: {e}", out.display()))
 }
 
+/// A scored evaluation with no unstable episode, or why not.
+fn stable(stats: rl::Result<EvalStats>, stage: &str) -> Result<EvalStats, String> {
+    let s = stats.map_err(|e| format!("{stage}: {e}"))?;
+    if s.unstable > 0 {
+        return Err(format!(
+            "{stage}: {} of {} episodes became unstable",
+            s.unstable, s.episodes
+        ));
+    }
+    Ok(s)
+}
+
+impl RlEvaluator {
+    /// Stage 2 of either proxy: a trained policy (fine-tuned from `start`, or fresh), scored,
+    /// saved to `req.policy_out`.
+    fn stage2(
+        &self,
+        req: &EvalRequest,
+        robot: &RobotSetup,
+        start: Option<&Policy>,
+    ) -> Result<(Policy, EvalStats), String> {
+        let trained = match start {
+            Some(p) => rl::fine_tune(
+                p,
+                robot,
+                &self.ppo,
+                req.finetune_steps,
+                req.seed,
+                &mut no_observer(),
+            ),
+            None => rl::train_new(
+                robot,
+                PolicyKind::Mlp,
+                &self.ppo,
+                req.finetune_steps,
+                req.seed,
+                &mut no_observer(),
+            ),
+        }
+        .map(|(p, _)| p)
+        .map_err(|e| format!("stage 2 training: {e}"))?;
+        let s2 = stable(
+            rl::evaluate_robot(&trained, robot, req.episodes, req.episodes, req.seed),
+            "stage 2",
+        )?;
+        let mut ckpt = Checkpoint::new(trained, codec::hash(&robot.model), req.seed);
+        ckpt.meta.eval = Some(s2.clone());
+        save_atomic(&ckpt, &req.policy_out)
+            .map_err(|e| format!("saving the stage-2 policy: {e}"))?;
+        Ok((ckpt.policy, s2))
+    }
+
+    fn evaluate_scratch(&self, req: &EvalRequest, robot: &RobotSetup) -> EvalResult {
+        let t = Instant::now();
+        match self.stage2(req, robot, None) {
+            Ok((policy, s2)) => EvalResult {
+                stage2: Some(s2.score_mean()),
+                fitness: Some(s2.score_mean()),
+                policy: Some(req.policy_out.clone()),
+                stats: rollout_stats(&policy, robot, req.seed).ok(),
+                stage2_seconds: t.elapsed().as_secs_f64(),
+                ..Default::default()
+            },
+            Err(e) => EvalResult::failed(e),
+        }
+    }
+
+    fn evaluate_reuse(&self, req: &EvalRequest, robot: &RobotSetup) -> EvalResult {
+        let Some(start) = &req.parent_policy else {
+            return EvalResult::failed("no start policy (π0 or the parent's) to start from");
+        };
+        let policy = match Checkpoint::load(start) {
+            Ok(c) => c.policy,
+            Err(e) => {
+                return EvalResult::failed(format!("start policy {}: {e}", start.display()));
+            }
+        };
+        let t0 = Instant::now();
+        let s1 = rl::evaluate_robot(
+            &policy,
+            robot,
+            req.stage1_episodes,
+            req.stage1_episodes,
+            req.seed,
+        );
+        let f1 = match stable(s1, "stage 1") {
+            Ok(s) => s.score_mean(),
+            Err(e) => return EvalResult::failed(e),
+        };
+        let stage1_seconds = t0.elapsed().as_secs_f64();
+        if !passes_stage1(f1, req.parent_fitness, req.stage1_threshold) {
+            return EvalResult {
+                stage1: Some(f1),
+                fitness: Some(f1),
+                policy: Some(start.clone()),
+                stats: rollout_stats(&policy, robot, req.seed).ok(),
+                stage1_seconds,
+                ..Default::default()
+            };
+        }
+        let t1 = Instant::now();
+        match self.stage2(req, robot, Some(&policy)) {
+            Ok((tuned, s2)) => EvalResult {
+                stage1: Some(f1),
+                stage2: Some(s2.score_mean()),
+                fitness: Some(s2.score_mean()),
+                policy: Some(req.policy_out.clone()),
+                stats: rollout_stats(&tuned, robot, req.seed).ok(),
+                error: None,
+                stage1_seconds,
+                stage2_seconds: t1.elapsed().as_secs_f64(),
+            },
+            Err(e) => EvalResult {
+                stage1: Some(f1),
+                ..EvalResult::failed(e)
+            },
+        }
+    }
+}
+
 impl Evaluator for RlEvaluator {
     fn pretrain(&self, req: &PretrainRequest) -> Result<PathBuf, String> {
         if req.seeds.is_empty() {
             return Err("no seed designs to train on".into());
         }
-        let per = (req.steps / req.seeds.len() as u64).max(1);
-        let mut policy: Option<Policy> = None;
-        let mut hash = String::new();
-        for (k, xml) in req.seeds.iter().enumerate() {
-            let robot = self.robot(&req.task, req.backend, xml, self.options.horizon)?;
-            hash = codec::hash(&robot.model);
-            let seed = req.seed.wrapping_add(k as u64);
-            let (p, _) = match &policy {
-                None => rl::train_new(
-                    &robot,
-                    PolicyKind::Graph,
-                    &self.ppo,
-                    per,
-                    seed,
-                    &mut no_observer(),
-                ),
-                Some(p) => rl::fine_tune(p, &robot, &self.ppo, per, seed, &mut no_observer()),
-            }
-            .map_err(|e| format!("training on seed design {k}: {e}"))?;
-            policy = Some(p);
-        }
-        let policy = policy.ok_or("no policy")?;
+        let robots = req
+            .seeds
+            .iter()
+            .map(|xml| self.robot(&req.task, req.backend, xml, self.options.horizon))
+            .collect::<Result<Vec<_>, String>>()?;
+        let (policy, chunks) = rl::multi::train_interleaved(
+            &robots,
+            PolicyKind::Graph,
+            &self.ppo,
+            req.steps,
+            req.seed,
+            rl::multi::DEFAULT_CHUNK_ITERATIONS,
+        )
+        .map_err(|e| format!("training π0 on the seed designs: {e}"))?;
+        let hash = codec::hash(&robots[0].model);
         Checkpoint::new(policy, hash, req.seed)
             .save(&req.out)
             .map_err(|e| e.to_string())?;
+        let log: Vec<PretrainChunk> = chunks
+            .iter()
+            .map(|c| PretrainChunk {
+                seed_design: c.robot,
+                policy_steps: c.last.policy_steps,
+                learning_rate: c.last.learning_rate,
+                episode_return: Some(c.last.episode_return).filter(|r| r.is_finite()),
+            })
+            .collect();
+        let path = req.out.join(PRETRAIN_LOG);
+        let text = serde_json::to_string_pretty(&log).map_err(|e| e.to_string())?;
+        std::fs::write(&path, text).map_err(|e| format!("{}: {e}", path.display()))?;
         Ok(req.out.clone())
     }
 
@@ -126,78 +272,9 @@ impl Evaluator for RlEvaluator {
             Ok(r) => r,
             Err(e) => return EvalResult::failed(e),
         };
-        let Some(parent) = &req.parent_policy else {
-            return EvalResult::failed("no parent policy to start from");
-        };
-        let policy = match Checkpoint::load(parent) {
-            Ok(c) => c.policy,
-            Err(e) => {
-                return EvalResult::failed(format!("parent policy {}: {e}", parent.display()));
-            }
-        };
-        let t0 = Instant::now();
-        let s1 = match rl::evaluate_robot(&policy, &robot, req.episodes, req.episodes, req.seed) {
-            Ok(s) => s,
-            Err(e) => return EvalResult::failed(format!("stage 1: {e}")),
-        };
-        if s1.unstable > 0 {
-            return EvalResult {
-                stage1: Some(s1.distance_mean),
-                stage1_seconds: t0.elapsed().as_secs_f64(),
-                ..EvalResult::failed(format!(
-                    "stage 1: {} of {} episodes became unstable",
-                    s1.unstable, s1.episodes
-                ))
-            };
-        }
-        let f1 = s1.distance_mean;
-        let stage1_seconds = t0.elapsed().as_secs_f64();
-        if !passes_stage1(f1, req.parent_fitness, req.stage1_threshold) {
-            return EvalResult {
-                stage1: Some(f1),
-                fitness: Some(f1),
-                policy: Some(parent.clone()),
-                stats: rollout_stats(&policy, &robot, req.seed).ok(),
-                stage1_seconds,
-                ..Default::default()
-            };
-        }
-        let t1 = Instant::now();
-        let tuned = match rl::fine_tune(
-            &policy,
-            &robot,
-            &self.ppo,
-            req.finetune_steps,
-            req.seed,
-            &mut no_observer(),
-        ) {
-            Ok((p, _)) => p,
-            Err(e) => return EvalResult::failed(format!("stage 2 fine-tuning: {e}")),
-        };
-        let s2 = match rl::evaluate_robot(&tuned, &robot, req.episodes, req.episodes, req.seed) {
-            Ok(s) => s,
-            Err(e) => return EvalResult::failed(format!("stage 2: {e}")),
-        };
-        if s2.unstable > 0 {
-            return EvalResult::failed(format!(
-                "stage 2: {} of {} episodes became unstable",
-                s2.unstable, s2.episodes
-            ));
-        }
-        let mut ckpt = Checkpoint::new(tuned, codec::hash(&robot.model), req.seed);
-        ckpt.meta.eval = Some(s2.clone());
-        if let Err(e) = save_atomic(&ckpt, &req.policy_out) {
-            return EvalResult::failed(format!("saving the fine-tuned policy: {e}"));
-        }
-        EvalResult {
-            stage1: Some(f1),
-            stage2: Some(s2.distance_mean),
-            fitness: Some(s2.distance_mean),
-            policy: Some(req.policy_out.clone()),
-            stats: rollout_stats(&ckpt.policy, &robot, req.seed).ok(),
-            error: None,
-            stage1_seconds,
-            stage2_seconds: t1.elapsed().as_secs_f64(),
+        match req.proxy {
+            ProxyKind::Reuse => self.evaluate_reuse(req, &robot),
+            ProxyKind::Scratch => self.evaluate_scratch(req, &robot),
         }
     }
 }

@@ -26,7 +26,8 @@ use crate::individual::{Individual, IndividualId};
 use crate::population::Population;
 
 /// Version of the checkpoint format.
-pub const STATE_VERSION: u32 = 1;
+/// 2: fitness-cache keys name the start policy; scores are signed forward displacement.
+pub const STATE_VERSION: u32 = 2;
 
 /// Header of `generations.csv`.
 pub const GENERATIONS_HEADER: &str =
@@ -45,7 +46,8 @@ pub struct RunState {
     pub population: Population,
     /// π0, relative to the run directory.
     pub pi0: Option<PathBuf>,
-    /// Fitness cache: canonical hash → result (policies relative to the run directory).
+    /// Fitness cache: `<canonical hash>@<start policy>` ([`crate::engine::cache_key`]) → result
+    /// (policies relative to the run directory).
     pub cache: BTreeMap<String, EvalResult>,
     /// Evaluations run so far (cache hits excluded).
     pub evaluations: u64,

@@ -102,6 +102,43 @@ pub fn sample_pool(
     pool
 }
 
+/// The parent of one child, drawn from `pool` so that the sampling shares decide who is
+/// varied: a role is drawn with probability proportional to its share (among the roles present
+/// in the pool), then a member of that role uniformly. Returns the pool entry.
+pub fn pick_parent(
+    pool: &[(usize, Role)],
+    cfg: &SamplingConfig,
+    rng: &mut impl rand::Rng,
+) -> Option<(usize, Role)> {
+    let share = |role: Role| match role {
+        Role::Elite => cfg.elite,
+        Role::Diverse => cfg.diverse,
+        Role::Random => cfg.random,
+    };
+    let roles: Vec<(Role, f64)> = [Role::Elite, Role::Diverse, Role::Random]
+        .into_iter()
+        .filter(|&r| pool.iter().any(|p| p.1 == r))
+        .map(|r| (r, share(r).max(0.0)))
+        .collect();
+    let total: f64 = roles.iter().map(|r| r.1).sum();
+    let role = if total > 0.0 {
+        let mut x = rng.random_range(0.0..total);
+        let mut chosen = roles.last()?.0;
+        for &(r, w) in &roles {
+            if x < w {
+                chosen = r;
+                break;
+            }
+            x -= w;
+        }
+        chosen
+    } else {
+        pool.first()?.1
+    };
+    let members: Vec<&(usize, Role)> = pool.iter().filter(|p| p.1 == role).collect();
+    members.get(rng.random_range(0..members.len())).map(|p| **p)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -165,6 +202,44 @@ mod tests {
         seen.sort();
         seen.dedup();
         assert_eq!(seen.len(), 4, "no member is picked twice");
+    }
+
+    #[test]
+    fn every_role_is_varied_in_proportion_to_its_share() {
+        // the old rule, pool[k mod |pool|] with 3 offspring and a pool of 4, never varied the
+        // random pick (the pool's last member)
+        let pool = vec![
+            (0, Role::Elite),
+            (1, Role::Elite),
+            (2, Role::Diverse),
+            (3, Role::Random),
+        ];
+        let cfg = SamplingConfig::default();
+        let mut counts = [0usize; 3];
+        let mut members = [0usize; 4];
+        for k in 0..4000u64 {
+            let mut rng = stream(5, Purpose::Operator, &[k]);
+            let (m, role) = pick_parent(&pool, &cfg, &mut rng).unwrap();
+            assert_eq!(pool[m].1, role);
+            counts[role as usize] += 1;
+            members[m] += 1;
+        }
+        // shares 0.5 : 0.25 : 0.25 over 4000 draws: ±4 standard deviations is ±110
+        let want = [2000.0, 1000.0, 1000.0];
+        for (c, w) in counts.iter().zip(want) {
+            assert!((*c as f64 - w).abs() < 110.0, "{counts:?}");
+        }
+        assert!(members.iter().all(|&n| n > 800), "{members:?}");
+        let only_elite = SamplingConfig {
+            elite: 1.0,
+            diverse: 0.0,
+            random: 0.0,
+            pool_size: 4,
+        };
+        let mut rng = stream(5, Purpose::Operator, &[0]);
+        for _ in 0..50 {
+            assert_eq!(pick_parent(&pool, &only_elite, &mut rng).unwrap().1, Role::Elite);
+        }
     }
 
     #[test]

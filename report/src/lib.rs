@@ -14,20 +14,24 @@
 
 #![warn(missing_docs)]
 
+pub mod calibrate;
 pub mod diversity;
 pub mod error;
 pub mod experiment;
 pub mod final_eval;
 pub mod font;
+pub mod jobs;
 pub mod markdown;
 pub mod picture;
 pub mod plots;
+pub mod rank;
 pub mod report;
 pub mod rollout;
 pub mod rundata;
 pub mod scene;
 pub mod viewer;
 
+pub use calibrate::{CalibrateConfig, Calibration, run_calibration};
 pub use error::{ReportError, Result};
 pub use experiment::{ExperimentConfig, run_experiment};
 pub use final_eval::{FinalConfig, FinalReport, run_final};

@@ -178,6 +178,85 @@ fn draw_lines(path: &Path, axes: &Axes, series: &[Series]) -> std::result::Resul
     Ok(())
 }
 
+/// One group of points of a scatter plot.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ScatterGroup {
+    /// Legend text.
+    pub label: String,
+    /// Colour index into the palette.
+    pub color: usize,
+    /// Points (x, y).
+    pub points: Vec<(f64, f64)>,
+}
+
+/// Draws `groups` as points into a 720 × 600 PNG at `path`.
+pub fn scatter_plot(path: &Path, axes: &Axes, groups: &[ScatterGroup]) -> Result<()> {
+    draw_scatter(path, axes, groups).map_err(plot_err(path))
+}
+
+fn padded(values: impl Iterator<Item = f64>) -> (f64, f64) {
+    let (lo, hi) = values
+        .filter(|v| v.is_finite())
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+            (a.min(v), b.max(v))
+        });
+    if !lo.is_finite() {
+        return (0.0, 1.0);
+    }
+    let pad = ((hi - lo) * 0.08).max(1e-3);
+    (lo - pad, hi + pad)
+}
+
+fn draw_scatter(
+    path: &Path,
+    axes: &Axes,
+    groups: &[ScatterGroup],
+) -> std::result::Result<(), String> {
+    font::register()?;
+    let all = || groups.iter().flat_map(|g| g.points.iter());
+    let (x0, x1) = padded(all().map(|p| p.0));
+    let (y0, y1) = padded(all().map(|p| p.1));
+    let root = BitMapBackend::new(path, (720, 600)).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| e.to_string())?;
+    let mut chart = ChartBuilder::on(&root)
+        .caption(&axes.title, (FAMILY, 20))
+        .margin(14)
+        .x_label_area_size(44)
+        .y_label_area_size(64)
+        .build_cartesian_2d(x0..x1, y0..y1)
+        .map_err(|e| e.to_string())?;
+    chart
+        .configure_mesh()
+        .x_desc(axes.x.as_str())
+        .y_desc(axes.y.as_str())
+        .label_style((FAMILY, 14))
+        .light_line_style(RGBColor(235, 235, 235))
+        .draw()
+        .map_err(|e| e.to_string())?;
+    for g in groups {
+        let c = color(g.color);
+        chart
+            .draw_series(
+                g.points
+                    .iter()
+                    .map(|&p| Circle::new(p, 5, ShapeStyle::from(&c).filled())),
+            )
+            .map_err(|e| e.to_string())?
+            .label(g.label.as_str())
+            .legend(move |(x, y)| Circle::new((x + 8, y), 5, ShapeStyle::from(&c).filled()));
+    }
+    chart
+        .configure_series_labels()
+        .label_font((FAMILY, 14))
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .position(SeriesLabelPosition::UpperLeft)
+        .draw()
+        .map_err(|e| e.to_string())?;
+    root.present().map_err(|e| e.to_string())?;
+    Ok(())
+}
+
 /// Islands present in `rows`, in order.
 fn islands(rows: &[GenerationRow]) -> Vec<usize> {
     let mut v: Vec<usize> = rows.iter().map(|r| r.island).collect();

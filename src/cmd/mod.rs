@@ -2,6 +2,7 @@
 //! flags `evolve` and `experiment` share.
 
 pub mod bench;
+pub mod calibrate;
 pub mod canon;
 pub mod check;
 pub mod crosscheck;

@@ -12,7 +12,16 @@ use std::path::PathBuf;
 
 use physics::Backend;
 
+use crate::config::ProxyKind;
 use crate::stats::RolloutStats;
+
+fn default_proxy() -> ProxyKind {
+    ProxyKind::Reuse
+}
+
+fn default_stage1_episodes() -> usize {
+    2
+}
 
 /// One evaluation of one candidate.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -25,7 +34,11 @@ pub struct EvalRequest {
     pub backend: Backend,
     /// The design (canonical XML).
     pub xml: String,
-    /// The policy stage 1 runs zero-shot and stage 2 fine-tunes (the parent's, or π0).
+    /// How the fitness is computed (reuse: stage 1 and 2 from `parent_policy`; scratch: a
+    /// fresh MLP).
+    #[serde(default = "default_proxy")]
+    pub proxy: ProxyKind,
+    /// The policy stage 1 runs zero-shot and stage 2 fine-tunes (π0, or the parent's).
     pub parent_policy: Option<PathBuf>,
     /// The parent's fitness, for the stage-1 threshold (`None`: no screening, as for seeds).
     pub parent_fitness: Option<f64>,
@@ -33,8 +46,11 @@ pub struct EvalRequest {
     pub stage1_threshold: f64,
     /// Fine-tuning steps of stage 2.
     pub finetune_steps: u64,
-    /// Evaluation episodes per score.
+    /// Evaluation episodes of the stage-2 score.
     pub episodes: usize,
+    /// Evaluation episodes of the stage-1 score.
+    #[serde(default = "default_stage1_episodes")]
+    pub stage1_episodes: usize,
     /// Control steps per episode.
     pub horizon: usize,
     /// Where to write the fine-tuned policy.
@@ -103,10 +119,11 @@ pub trait Evaluator: Send + Sync {
 }
 
 /// The two-stage rule shared by evaluators (§4.2): whether a child with stage-1 score
-/// `stage1` goes on to stage 2.
+/// `stage1` goes on to stage 2. A parent that made no forward progress (fitness ≤ 0) sets no
+/// bar: a fraction of a negative score would screen out children that do better than it.
 pub fn passes_stage1(stage1: f64, parent_fitness: Option<f64>, threshold: f64) -> bool {
     match parent_fitness {
-        None => true,
-        Some(p) => stage1 >= threshold * p,
+        Some(p) if p > 0.0 => stage1 >= threshold * p,
+        _ => true,
     }
 }
