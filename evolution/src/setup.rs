@@ -76,12 +76,17 @@ pub fn evaluator(
     worker: Option<(PathBuf, Vec<String>)>,
 ) -> Arc<dyn Evaluator> {
     match worker {
-        Some((program, args)) if config.evaluation.subprocess => Arc::new(SubprocessEvaluator {
-            program,
-            args,
-            timeout: Duration::from_secs_f64(config.evaluation.timeout_seconds),
-            pretrain_timeout: None,
-        }),
+        Some((program, args)) if config.evaluation.subprocess => {
+            let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+            let workers = config.evaluation.effective_workers();
+            Arc::new(SubprocessEvaluator {
+                program,
+                args,
+                timeout: Duration::from_secs_f64(config.evaluation.timeout_seconds),
+                pretrain_timeout: None,
+                threads: Some((cores / workers).max(1)),
+            })
+        }
         _ => Arc::new(rl_evaluator(config)),
     }
 }

@@ -34,6 +34,7 @@ fn sh(script: &str, timeout: f64) -> SubprocessEvaluator {
         args: vec!["-c".into(), script.into()],
         timeout: Duration::from_secs_f64(timeout),
         pretrain_timeout: Some(Duration::from_secs_f64(timeout)),
+        threads: None,
     }
 }
 
@@ -88,12 +89,27 @@ fn a_well_behaved_worker_answers() {
 }
 
 #[test]
+fn evaluation_workers_get_their_thread_count() {
+    // the worker answers with its RAYON_NUM_THREADS as the fitness
+    let script = r#"cat >/dev/null; printf '{"job":"evaluate","fitness":%s,"stage1_seconds":0,"stage2_seconds":0}' "${RAYON_NUM_THREADS:-0}""#;
+    let mut e = sh(script, 5.0);
+    let inherited = std::env::var("RAYON_NUM_THREADS")
+        .ok()
+        .and_then(|v| v.parse::<f64>().ok())
+        .unwrap_or(0.0);
+    assert_eq!(e.evaluate(&request()).fitness, Some(inherited));
+    e.threads = Some(1);
+    assert_eq!(e.evaluate(&request()).fitness, Some(1.0));
+}
+
+#[test]
 fn a_missing_worker_program_is_a_rejection() {
     let e = SubprocessEvaluator {
         program: "/nonexistent/worker".into(),
         args: vec![],
         timeout: Duration::from_secs(1),
         pretrain_timeout: None,
+        threads: None,
     }
     .evaluate(&request())
     .error

@@ -25,6 +25,10 @@ pub struct SubprocessEvaluator {
     pub timeout: Duration,
     /// Wall-clock budget of pretraining π0 (`None`: unlimited).
     pub pretrain_timeout: Option<Duration>,
+    /// Threads of each evaluation worker's pool (`RAYON_NUM_THREADS`; `None`: the worker's
+    /// default, one per core). With one worker per core, 1 keeps the workers from competing
+    /// for each other's cores. Pretraining π0 runs alone and keeps every core.
+    pub threads: Option<usize>,
 }
 
 /// How a child process ended.
@@ -40,6 +44,9 @@ impl SubprocessEvaluator {
             Err(e) => return Outcome::Failed(format!("cannot encode the request: {e}")),
         };
         let mut cmd = Command::new(&self.program);
+        if let (WorkerRequest::Evaluate(_), Some(n)) = (request, self.threads) {
+            cmd.env("RAYON_NUM_THREADS", n.max(1).to_string());
+        }
         // its own process group, so a timeout can kill whatever the worker started too
         #[cfg(unix)]
         std::os::unix::process::CommandExt::process_group(&mut cmd, 0);
