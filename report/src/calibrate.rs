@@ -37,7 +37,7 @@ use physics::TaskKind;
 use rl::{PolicyKind, PpoConfig, RobotSetup, RunOptions, RunSummary, Start};
 
 use crate::error::{ReportError, Result, read_to_string, write_file};
-use crate::jobs::run_jobs;
+use crate::jobs::{run_jobs, thread_cpu_seconds};
 use crate::markdown::{Table, pm};
 use crate::plots::{Axes, ScatterGroup, scatter_plot};
 use crate::rank::{Estimate, bootstrap, kendall, spearman};
@@ -105,8 +105,11 @@ pub struct DesignScores {
     pub stage1: Option<f64>,
     /// Why the proxy failed.
     pub proxy_error: Option<String>,
-    /// Seconds the proxy spent on this design (stage 1 + stage 2, one core).
+    /// Wall-clock seconds the proxy spent on this design (stage 1 + stage 2; inflated when the
+    /// machine is busy).
     pub proxy_seconds: f64,
+    /// CPU seconds the proxy spent on this design, on one core (its cost on an idle core).
+    pub proxy_cpu_seconds: Option<f64>,
     /// FC score of each training seed, in seed order (m).
     pub fc: Vec<f64>,
     /// Mean FC score over seeds (m).
@@ -145,8 +148,11 @@ pub struct Calibration {
     /// The noise ceiling: ρ between the mean FC of the even-indexed and the odd-indexed
     /// training seeds.
     pub ceiling: Option<Estimate>,
-    /// Mean seconds the proxy spent per design (one core).
+    /// Mean cost of the proxy per design in seconds on one core: CPU time where the platform
+    /// reports it (so a busy machine does not inflate it), else wall-clock time.
     pub proxy_seconds_per_candidate: f64,
+    /// Mean wall-clock seconds of the proxy per design.
+    pub proxy_wall_seconds_per_candidate: f64,
     /// Seconds spent training π0 (0 when loaded or reused; reuse proxy only).
     pub pi0_seconds: Option<f64>,
     /// The proxy configuration calibrated.
@@ -217,12 +223,13 @@ pub fn run_calibration(
         cfg.workers,
         1,
         &|k| Ok(proxy_one(evo, &evaluator, &designs[k], pi0.as_deref(), out)),
-        &|k, r: &EvalResult| {
+        &|k, (r, cpu): &(EvalResult, Option<f64>)| {
             progress.note(&format!(
-                "proxy {}: {}",
+                "proxy {}: {} ({})",
                 designs[k].label,
                 r.fitness
-                    .map_or_else(|| "rejected".into(), |f| format!("{f:.3} m"))
+                    .map_or_else(|| "rejected".into(), |f| format!("{f:.3} m")),
+                cpu.map_or_else(|| "CPU time unknown".into(), |c| format!("{c:.1} CPU s"))
             ))
         },
     )?;
@@ -247,7 +254,7 @@ pub fn run_calibration(
         .into_iter()
         .zip(proxy)
         .enumerate()
-        .map(|(d, (design, r))| {
+        .map(|(d, (design, (r, cpu)))| {
             let fc: Vec<f64> = fc[d * cfg.fc_seeds..(d + 1) * cfg.fc_seeds].to_vec();
             let (fc_mean, fc_std) = rl::evaluate::mean_std(&fc);
             DesignScores {
@@ -256,6 +263,7 @@ pub fn run_calibration(
                 stage1: r.stage1,
                 proxy_error: r.error,
                 proxy_seconds: r.stage1_seconds + r.stage2_seconds,
+                proxy_cpu_seconds: cpu,
                 fc,
                 fc_mean,
                 fc_std,
@@ -344,15 +352,15 @@ fn pi0_for(
 }
 
 /// The proxy's evaluation of one design, as `evolve` would evaluate it as a child of π0
-/// (no stage-1 screening: there is no parent). Reused from `OUT/proxy/<label>.json` when the
-/// request is identical.
+/// (no stage-1 screening: there is no parent), and its CPU seconds. Reused from
+/// `OUT/proxy/<label>.json` when the request is identical.
 fn proxy_one(
     evo: &EvolutionConfig,
     evaluator: &RlEvaluator,
     design: &SetDesign,
     pi0: Option<&Path>,
     out: &Path,
-) -> EvalResult {
+) -> (EvalResult, Option<f64>) {
     let f = &evo.fitness;
     let seed_from_hash = u64::from_str_radix(design.hash.get(..16).unwrap_or("0"), 16).unwrap_or(0);
     let dir = out.join("proxy");
@@ -379,21 +387,25 @@ fn proxy_one(
     };
     let record = dir.join(format!("{}.json", design.label));
     let key = serde_json::json!({ "request": req, "ppo": f.ppo });
-    if let Some(r) = read_to_string(&record)
+    if let Some(v) = read_to_string(&record)
         .ok()
         .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok())
         .filter(|v| v.get("key") == Some(&key))
-        .and_then(|v| serde_json::from_value::<EvalResult>(v.get("result")?.clone()).ok())
+        && let Some(r) = v
+            .get("result")
+            .and_then(|r| serde_json::from_value::<EvalResult>(r.clone()).ok())
     {
-        return r;
+        return (r, v.get("cpu_seconds").and_then(|c| c.as_f64()));
     }
+    let t0 = thread_cpu_seconds();
     let r = evaluator.evaluate(&req);
+    let cpu = t0.and_then(|t0| Some(thread_cpu_seconds()? - t0));
     let _ = std::fs::create_dir_all(&dir);
     let _ = std::fs::write(
         &record,
-        serde_json::json!({ "key": key, "result": r }).to_string(),
+        serde_json::json!({ "key": key, "result": r, "cpu_seconds": cpu }).to_string(),
     );
-    r
+    (r, cpu)
 }
 
 /// The FC score of one design on one training seed: trains (or reuses) an MLP from scratch
@@ -510,14 +522,19 @@ fn summarize(
     } else {
         None
     };
-    let timed: Vec<f64> = designs.iter().map(|d| d.proxy_seconds).collect();
+    let wall: Vec<f64> = designs.iter().map(|d| d.proxy_seconds).collect();
+    let cost: Vec<f64> = designs
+        .iter()
+        .map(|d| d.proxy_cpu_seconds.unwrap_or(d.proxy_seconds))
+        .collect();
     Calibration {
         task,
         spearman: bootstrap(&proxy, &fc, spearman, seed),
         kendall: bootstrap(&proxy, &fc, kendall, seed),
         stage1_spearman,
         ceiling: bootstrap(&half(0), &half(1), spearman, seed),
-        proxy_seconds_per_candidate: rl::evaluate::mean_std(&timed).0,
+        proxy_seconds_per_candidate: rl::evaluate::mean_std(&cost).0,
+        proxy_wall_seconds_per_candidate: rl::evaluate::mean_std(&wall).0,
         pi0_seconds,
         fitness: evo.fitness.clone(),
         fc: FcSettings {
@@ -539,7 +556,7 @@ impl Calibration {
     /// One line: ρ, τ, ceiling and cost.
     pub fn headline(&self) -> String {
         format!(
-            "{}: Spearman ρ {} · Kendall τ {} · noise ceiling {} · {:.1} s per candidate",
+            "{}: Spearman ρ {} · Kendall τ {} · noise ceiling {} · {:.1} CPU s per candidate",
             self.task,
             opt(&self.spearman),
             opt(&self.kendall),
@@ -571,7 +588,7 @@ impl Calibration {
             "lineage",
             "proxy (m)",
             "stage 1 (m)",
-            "proxy s",
+            "proxy CPU s",
             "FC (m)",
             "FC per seed (m)",
         ]);
@@ -589,7 +606,7 @@ impl Calibration {
                     |p| format!("{p:.3}"),
                 ),
                 d.stage1.map_or("–".into(), |s| format!("{s:.3}")),
-                format!("{:.1}", d.proxy_seconds),
+                format!("{:.1}", d.proxy_cpu_seconds.unwrap_or(d.proxy_seconds)),
                 pm(d.fc_mean, d.fc_std, 3),
                 d.fc
                     .iter()
@@ -611,7 +628,8 @@ impl Calibration {
              | Kendall τ (proxy vs FC) | {tau} |\n\
              | Spearman ρ (stage 1 vs FC) | {s1} |\n\
              | noise ceiling (ρ of FC, even vs odd seeds) | {ceiling} |\n\
-             | proxy seconds per candidate (one core) | {secs:.1} |\n\n\
+             | proxy cost per candidate, CPU seconds on one core | {secs:.1} |\n\
+             | proxy wall-clock seconds per candidate | {wall_c:.1} |\n\n\
              {n} designs;{pi0} Wall time {wall:.0} s.\n\n\
              ![proxy fitness against FC](scatter.png)\n\n{table}",
             task = self.task,
@@ -624,6 +642,7 @@ impl Calibration {
             s1 = opt(&self.stage1_spearman),
             ceiling = opt(&self.ceiling),
             secs = self.proxy_seconds_per_candidate,
+            wall_c = self.proxy_wall_seconds_per_candidate,
             n = self.designs.len(),
             wall = self.seconds,
             table = t.render(),
@@ -648,7 +667,7 @@ fn write_outputs(cal: &Calibration, out: &Path) -> Result<()> {
     scatter_plot(
         &out.join("scatter.png"),
         &Axes {
-            title: format!("{} · {}", cal.task, opt(&cal.spearman)),
+            title: format!("{} · Spearman ρ {}", cal.task, opt(&cal.spearman)),
             x: "proxy fitness (m)".into(),
             y: format!("FC, mean of {} seeds (m)", cal.fc.seeds),
         },

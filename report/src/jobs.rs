@@ -88,9 +88,47 @@ pub fn run_jobs<T: Send>(
     }
 }
 
+/// CPU seconds the calling thread has used so far (`CLOCK_THREAD_CPUTIME_ID`); `None` where
+/// the platform does not report it. A job on a one-thread pool runs on its worker thread, so
+/// the difference around it is the job's cost on one core whatever else the machine ran.
+pub fn thread_cpu_seconds() -> Option<f64> {
+    #[cfg(unix)]
+    {
+        let mut ts = libc::timespec {
+            tv_sec: 0,
+            tv_nsec: 0,
+        };
+        // SAFETY: `ts` is a valid, writable timespec; the call only writes into it.
+        let rc = unsafe { libc::clock_gettime(libc::CLOCK_THREAD_CPUTIME_ID, &mut ts) };
+        (rc == 0).then(|| ts.tv_sec as f64 + ts.tv_nsec as f64 * 1e-9)
+    }
+    #[cfg(not(unix))]
+    {
+        None
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn thread_cpu_time_counts_work_not_sleep() {
+        let Some(t0) = thread_cpu_seconds() else {
+            return;
+        };
+        std::thread::sleep(std::time::Duration::from_millis(50));
+        let slept = thread_cpu_seconds().unwrap() - t0;
+        let mut x = 0u64;
+        let t1 = thread_cpu_seconds().unwrap();
+        for i in 0..30_000_000u64 {
+            x = x.wrapping_mul(31).wrapping_add(i);
+        }
+        std::hint::black_box(x);
+        let busy = thread_cpu_seconds().unwrap() - t1;
+        assert!(slept < 0.02, "sleeping cost {slept} s of CPU");
+        assert!(busy > 0.005, "a busy loop cost {busy} s of CPU");
+    }
 
     #[test]
     fn results_in_order_and_first_error_wins() {

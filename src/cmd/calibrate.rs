@@ -133,6 +133,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             "stage1_spearman": cal.stage1_spearman,
             "ceiling": cal.ceiling,
             "proxy_seconds_per_candidate": cal.proxy_seconds_per_candidate,
+            "proxy_wall_seconds_per_candidate": cal.proxy_wall_seconds_per_candidate,
             "pi0_seconds": cal.pi0_seconds,
             "proxy": cal.proxy_description(),
             "out": out.display().to_string(),
