@@ -41,9 +41,16 @@ pub struct EvolveArgs {
     /// Offspring per island per generation.
     #[arg(long)]
     pub offspring: Option<usize>,
-    /// PPO steps of stage-2 fine-tuning per child.
+    /// Proxy fitness: reuse (π0 + fine-tuning, the paper's) or scratch (a fresh MLP per
+    /// candidate).
+    #[arg(long)]
+    pub proxy: Option<evolution::config::ProxyKind>,
+    /// PPO steps of stage 2 per candidate (fine-tuning π0, or training a fresh MLP).
     #[arg(long)]
     pub finetune_steps: Option<u64>,
+    /// Evaluation episodes of the stage-2 score.
+    #[arg(long)]
+    pub episodes: Option<usize>,
     /// PPO steps to train the base controller π0 on the seeds.
     #[arg(long)]
     pub pretrain_steps: Option<u64>,
@@ -173,8 +180,9 @@ fn config_from_args(args: &EvolveArgs) -> anyhow::Result<EvolutionConfig> {
     }
     set!(
         operator => operator, islands => islands, island_size => island_size,
-        generations => generations, offspring => offspring,
-        finetune_steps => fitness.finetune_steps, pretrain_steps => fitness.pretrain_steps,
+        generations => generations, offspring => offspring, proxy => fitness.proxy,
+        finetune_steps => fitness.finetune_steps, episodes => fitness.episodes,
+        pretrain_steps => fitness.pretrain_steps,
         stage1_threshold => fitness.stage1_threshold, seed => seed, backend => backend,
         workers => evaluation.workers, eval_timeout => evaluation.timeout_seconds,
     );
