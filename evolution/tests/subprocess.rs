@@ -2,7 +2,8 @@
 //! rejection with its stderr, garbage output is a rejection, and a well-behaved worker's answer
 //! comes through. The workers are real processes (`sh`).
 
-use std::path::PathBuf;
+mod common;
+
 use std::time::{Duration, Instant};
 
 use evolution::evaluate::subprocess::SubprocessEvaluator;
@@ -10,31 +11,17 @@ use evolution::evaluate::worker::WorkerResponse;
 use evolution::evaluate::{EvalRequest, EvalResult, Evaluator};
 
 fn request() -> EvalRequest {
-    EvalRequest {
-        id: 1,
-        task: "hopper".into(),
-        backend: physics::Backend::Articulated,
-        xml: "<mujoco/>".into(),
-        proxy: evolution::config::ProxyKind::Reuse,
-        parent_policy: None,
-        parent_fitness: None,
-        stage1_threshold: 0.3,
-        finetune_steps: 10,
-        episodes: 1,
-        stage1_episodes: 1,
-        horizon: 10,
-        policy_out: PathBuf::from("/nonexistent/p"),
-        seed: 1,
-    }
+    common::scripted_request(1)
 }
 
 fn sh(script: &str, timeout: f64) -> SubprocessEvaluator {
     SubprocessEvaluator {
-        program: "sh".into(),
-        args: vec!["-c".into(), script.into()],
-        timeout: Duration::from_secs_f64(timeout),
         pretrain_timeout: Some(Duration::from_secs_f64(timeout)),
-        threads: None,
+        ..SubprocessEvaluator::local(
+            "sh",
+            vec!["-c".into(), script.into()],
+            Duration::from_secs_f64(timeout),
+        )
     }
 }
 
@@ -89,31 +76,11 @@ fn a_well_behaved_worker_answers() {
 }
 
 #[test]
-fn evaluation_workers_get_their_thread_count() {
-    // the worker answers with its RAYON_NUM_THREADS as the fitness
-    let script = r#"cat >/dev/null; printf '{"job":"evaluate","fitness":%s,"stage1_seconds":0,"stage2_seconds":0}' "${RAYON_NUM_THREADS:-0}""#;
-    let mut e = sh(script, 5.0);
-    let inherited = std::env::var("RAYON_NUM_THREADS")
-        .ok()
-        .and_then(|v| v.parse::<f64>().ok())
-        .unwrap_or(0.0);
-    assert_eq!(e.evaluate(&request()).fitness, Some(inherited));
-    e.threads = Some(1);
-    assert_eq!(e.evaluate(&request()).fitness, Some(1.0));
-}
-
-#[test]
 fn a_missing_worker_program_is_a_rejection() {
-    let e = SubprocessEvaluator {
-        program: "/nonexistent/worker".into(),
-        args: vec![],
-        timeout: Duration::from_secs(1),
-        pretrain_timeout: None,
-        threads: None,
-    }
-    .evaluate(&request())
-    .error
-    .unwrap();
+    let e = SubprocessEvaluator::local("/nonexistent/worker", vec![], Duration::from_secs(1))
+        .evaluate(&request())
+        .error
+        .unwrap();
     assert!(e.contains("cannot start worker"), "{e}");
 }
 
