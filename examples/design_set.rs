@@ -13,14 +13,14 @@ fn main() -> anyhow::Result<()> {
         anyhow::bail!("usage: design_set TASK N OUT_DIR");
     };
     let config = EvolutionConfig {
-        task: task.clone(),
+        task: task.parse()?,
         ..Default::default()
     };
-    let parts = setup::components(&config, Arc::new(setup::rl_evaluator(&config)))?;
+    let parts = setup::components(&config, Arc::new(setup::rl_evaluator(&config)?))?;
     let seeds = setup::load_seeds(&setup::seeds_dir(&config, None))?;
     let bounds = setup::bounds(&config);
     let ctx = OperatorContext {
-        task,
+        task: &config.task,
         bounds: &bounds,
         generation: 1,
         island: 0,

@@ -199,7 +199,6 @@ impl Engine {
         EvalRequest {
             id: ind.id,
             task: self.config.task.clone(),
-            backend: self.config.backend,
             xml: ind.xml.clone(),
             proxy: f.proxy,
             parent_policy: parent_policy.map(|p| self.dir.abs(&p)),
@@ -208,7 +207,6 @@ impl Engine {
             finetune_steps: f.finetune_steps,
             episodes: f.episodes,
             stage1_episodes: f.stage1_episodes,
-            horizon: f.horizon,
             policy_out: self
                 .dir
                 .abs(&self.dir.policy_rel(&format!("{}.ckpt", ind.id))),
@@ -246,7 +244,6 @@ impl Engine {
                 progress.phase("base controller π0");
                 let req = PretrainRequest {
                     task: self.config.task.clone(),
-                    backend: self.config.backend,
                     seeds: valid.iter().map(|(_, v)| v.xml.clone()).collect(),
                     steps: self.config.fitness.pretrain_steps,
                     seed: derive_seed(self.config.seed, Purpose::Pretrain, &[]),
@@ -387,7 +384,7 @@ impl Engine {
         }
         // critique accepted individuals (in parallel: an LLM critic is slow)
         if let Some(critic) = &self.parts.critic {
-            let task = self.config.task.as_str();
+            let task = &self.config.task;
             let models = self.parts.models.clone();
             let critiques: Vec<Option<crate::critic::Critique>> = cands
                 .par_iter()

@@ -14,9 +14,8 @@ use std::path::PathBuf;
 use std::sync::Arc;
 use std::time::Instant;
 
-use physics::tasks::TaskOptions;
-use physics::{Backend, TaskKind};
 use rl::{Checkpoint, EvalStats, Flow, Policy, PolicyKind, PpoConfig, RobotSetup};
+use tasks::TaskFactory;
 
 use crate::codec;
 use crate::config::ProxyKind;
@@ -39,41 +38,42 @@ pub struct PretrainChunk {
     pub episode_return: Option<f64>,
 }
 
-/// PPO-based evaluator for the built-in tasks.
-#[derive(Debug, Clone)]
+/// PPO-based evaluator on the tasks one [`TaskFactory`] builds (a built-in benchmark or a
+/// program's own task).
+#[derive(Clone)]
 pub struct RlEvaluator {
     /// PPO settings for pretraining and fine-tuning.
     pub ppo: PpoConfig,
-    /// Task options (the horizon is taken from each request).
-    pub options: TaskOptions,
+    /// Builds the task every design is trained and scored on.
+    pub tasks: Arc<dyn TaskFactory>,
+}
+
+impl std::fmt::Debug for RlEvaluator {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("RlEvaluator")
+            .field("ppo", &self.ppo)
+            .field("task", &self.tasks.id())
+            .finish()
+    }
 }
 
 impl RlEvaluator {
-    /// An evaluator with these PPO settings and default task options.
-    pub fn new(ppo: PpoConfig) -> Self {
-        RlEvaluator {
-            ppo,
-            options: TaskOptions::default(),
-        }
+    /// An evaluator with these PPO settings on the tasks `tasks` builds.
+    pub fn new(ppo: PpoConfig, tasks: Arc<dyn TaskFactory>) -> Self {
+        RlEvaluator { ppo, tasks }
     }
 
-    fn robot(
-        &self,
-        task: &str,
-        backend: Backend,
-        xml: &str,
-        horizon: usize,
-    ) -> Result<RobotSetup, String> {
-        let kind: TaskKind = task.parse()?;
+    /// The robot of a request's design, on this evaluator's task; a request for another task
+    /// is an error.
+    fn robot(&self, task: &tasks::TaskId, xml: &str) -> Result<RobotSetup, String> {
+        let own = self.tasks.id();
+        if *task != own {
+            return Err(format!(
+                "the request is for the {task} task but this evaluator runs {own}"
+            ));
+        }
         let model = codec::parse(xml).map_err(|e| format!("does not parse: {e}"))?;
-        let mut options = self.options.clone();
-        options.horizon = horizon;
-        Ok(RobotSetup {
-            task: kind,
-            model: Arc::new(model),
-            backend,
-            options,
-        })
+        Ok(RobotSetup::new(Arc::clone(&self.tasks), Arc::new(model)))
     }
 }
 
@@ -92,21 +92,10 @@ pub fn rollout_stats(
     let bound = policy.rebind(task.spec()).map_err(|e| e.to_string())?;
     let inference = bound.inference();
     let nu = task.spec().action_dim;
+    let horizon = task.spec().horizon;
     let mut act =
-        |obs: &physics::Observation| inference.act_mean(&[obs]).unwrap_or_else(|_| vec![0.0; nu]);
-    collect(task.as_mut(), &mut act, seed, robot.options.horizon).map_err(|e| e.to_string())
-}
-
-/// Saves a checkpoint directory so that it appears complete or not at all: written beside
-/// its destination, then renamed into place (a worker killed half way leaves no half policy).
-fn save_atomic(ckpt: &Checkpoint, out: &std::path::Path) -> Result<(), String> {
-    let tmp = out.with_extension(format!("tmp{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&tmp);
-    ckpt.save(&tmp).map_err(|e| e.to_string())?;
-    if out.exists() {
-        std::fs::remove_dir_all(out).map_err(|e| format!("{}: {e}", out.display()))?;
-    }
-    std::fs::rename(&tmp, out).map_err(|e| format!("{}: {e}", out.display()))
+        |obs: &tasks::Observation| inference.act_mean(&[obs]).unwrap_or_else(|_| vec![0.0; nu]);
+    collect(task.as_mut(), &mut act, seed, horizon).map_err(|e| e.to_string())
 }
 
 /// A scored evaluation with no unstable episode, or why not.
@@ -156,7 +145,7 @@ impl RlEvaluator {
         )?;
         let mut ckpt = Checkpoint::new(trained, codec::hash(&robot.model), req.seed);
         ckpt.meta.eval = Some(s2.clone());
-        save_atomic(&ckpt, &req.policy_out)
+        ckpt.save_atomic(&req.policy_out)
             .map_err(|e| format!("saving the stage-2 policy: {e}"))?;
         Ok((ckpt.policy, s2))
     }
@@ -237,7 +226,7 @@ impl Evaluator for RlEvaluator {
         let robots = req
             .seeds
             .iter()
-            .map(|xml| self.robot(&req.task, req.backend, xml, self.options.horizon))
+            .map(|xml| self.robot(&req.task, xml))
             .collect::<Result<Vec<_>, String>>()?;
         let (policy, chunks) = rl::multi::train_interleaved(
             &robots,
@@ -268,7 +257,7 @@ impl Evaluator for RlEvaluator {
     }
 
     fn evaluate(&self, req: &EvalRequest) -> EvalResult {
-        let robot = match self.robot(&req.task, req.backend, &req.xml, req.horizon) {
+        let robot = match self.robot(&req.task, &req.xml) {
             Ok(r) => r,
             Err(e) => return EvalResult::failed(e),
         };

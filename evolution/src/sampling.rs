@@ -238,7 +238,10 @@ mod tests {
         };
         let mut rng = stream(5, Purpose::Operator, &[0]);
         for _ in 0..50 {
-            assert_eq!(pick_parent(&pool, &only_elite, &mut rng).unwrap().1, Role::Elite);
+            assert_eq!(
+                pick_parent(&pool, &only_elite, &mut rng).unwrap().1,
+                Role::Elite
+            );
         }
     }
 

@@ -19,6 +19,19 @@ use evolution::sampling::Role;
 use evolution::{Engine, EvolutionConfig, Individual};
 use rand_chacha::ChaCha8Rng;
 
+/// The hopper on the articulated backend, 1000-step episodes.
+fn hopper_factory() -> Arc<dyn tasks::TaskFactory> {
+    Arc::new(tasks::BuiltinTask::new(
+        tasks::TaskKind::Hopper,
+        physics::Backend::Articulated,
+    ))
+}
+
+/// The PPO evaluator on [`hopper_factory`] with [`tiny_ppo`].
+fn hopper_evaluator() -> RlEvaluator {
+    RlEvaluator::new(tiny_ppo(), hopper_factory())
+}
+
 /// The vector problem's evaluator, recording every request it serves.
 struct Recording {
     inner: VecEvaluator,
@@ -101,7 +114,11 @@ fn stage2_trains_for_many_updates_and_scores_over_several_episodes() {
         f.finetune_steps,
         f.finetune_steps / batch
     );
-    assert!(f.episodes >= 5, "stage 2 is scored over {} episodes", f.episodes);
+    assert!(
+        f.episodes >= 5,
+        "stage 2 is scored over {} episodes",
+        f.episodes
+    );
 }
 
 fn tiny_ppo() -> rl::PpoConfig {
@@ -129,10 +146,9 @@ fn seed_xml(name: &str) -> String {
 fn pi0_is_trained_on_all_seed_designs_interleaved() {
     let dir = temp_dir("pi0-interleaved");
     std::fs::create_dir_all(&dir).unwrap();
-    let ev = RlEvaluator::new(tiny_ppo());
+    let ev = hopper_evaluator();
     let req = PretrainRequest {
-        task: "hopper".into(),
-        backend: physics::Backend::Articulated,
+        task: tasks::TaskKind::Hopper.into(),
         seeds: ["gym_hopper.xml", "walker2d.xml", "stick_foot.xml"]
             .map(seed_xml)
             .to_vec(),
@@ -170,11 +186,7 @@ fn a_small_design_change_is_a_small_change_of_the_normalised_features() {
     assert_ne!(parent_xml, child_xml);
     let robot = |xml: &str| {
         let model = evolution::codec::parse(xml).unwrap();
-        rl::RobotSetup::new(
-            physics::TaskKind::Hopper,
-            Arc::new(model),
-            physics::Backend::Articulated,
-        )
+        rl::RobotSetup::new(hopper_factory(), Arc::new(model))
     };
     let (parent, child) = (robot(&parent_xml), robot(&child_xml));
     let (policy, _) = rl::train_new(
@@ -216,7 +228,7 @@ fn a_small_design_change_is_a_small_change_of_the_normalised_features() {
 fn a_robot_that_falls_backwards_scores_below_zero() {
     let dir = temp_dir("signed-score");
     std::fs::create_dir_all(&dir).unwrap();
-    let ev = RlEvaluator::new(tiny_ppo());
+    let ev = hopper_evaluator();
     let xml = seed_xml("gym_hopper.xml")
         .replace(
             r#"<body name="thigh" pos="0 0 -0.2">"#,
@@ -225,8 +237,7 @@ fn a_robot_that_falls_backwards_scores_below_zero() {
         .replace(r#"gear="200""#, r#"gear="1""#);
     let pi0 = ev
         .pretrain(&PretrainRequest {
-            task: "hopper".into(),
-            backend: physics::Backend::Articulated,
+            task: tasks::TaskKind::Hopper.into(),
             seeds: vec![xml.clone()],
             steps: 64,
             seed: 1,
@@ -235,8 +246,7 @@ fn a_robot_that_falls_backwards_scores_below_zero() {
         .unwrap();
     let req = EvalRequest {
         id: 1,
-        task: "hopper".into(),
-        backend: physics::Backend::Articulated,
+        task: tasks::TaskKind::Hopper.into(),
         xml,
         proxy: ProxyKind::Reuse,
         parent_policy: Some(pi0),
@@ -245,7 +255,6 @@ fn a_robot_that_falls_backwards_scores_below_zero() {
         finetune_steps: 64,
         episodes: 2,
         stage1_episodes: 2,
-        horizon: 1000,
         policy_out: dir.join("child"),
         seed: 5,
     };
@@ -317,7 +326,11 @@ fn the_cache_is_keyed_by_design_and_start_policy() {
         starts.len(),
         "each (design, start) is evaluated once"
     );
-    assert!(reqs.len() >= 2, "the design was evaluated from {} starts", reqs.len());
+    assert!(
+        reqs.len() >= 2,
+        "the design was evaluated from {} starts",
+        reqs.len()
+    );
     let accepted: Vec<&Individual> = all
         .iter()
         .filter(|i| i.xml == "2.000 2.000 2.000" && i.accepted())

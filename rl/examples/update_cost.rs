@@ -11,12 +11,13 @@
 use std::sync::Arc;
 use std::time::Instant;
 
-use physics::{Backend, TaskKind};
+use physics::Backend;
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rl::buffer::RolloutBuffer;
 use rl::ppo::PpoUpdater;
 use rl::{Policy, PolicyKind, PpoConfig, RobotSetup};
+use tasks::TaskKind;
 
 fn median(mut v: Vec<f64>) -> f64 {
     v.sort_by(|a, b| a.total_cmp(b));
@@ -32,7 +33,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let model = Arc::new(mjcf::parse_file(&args[2])?);
     let kind: PolicyKind = args[3].parse()?;
     let reps: usize = args[4].parse()?;
-    let robot = RobotSetup::new(task, model, Backend::Articulated);
+    let robot = RobotSetup::builtin(task, model, Backend::Articulated);
     let mut configs = Vec::new();
     for a in &args[5..] {
         let cfg: PpoConfig = if a == "-" {

@@ -6,9 +6,9 @@
 
 use burn::module::Module;
 use burn::tensor::{Device, Tensor, TensorData};
-use physics::{EnvSpec, MAX_ACTUATORS_PER_NODE, Observation};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
+use tasks::{EnvSpec, MAX_ACTUATORS_PER_NODE, Observation};
 
 use crate::config::{PolicyKind, PpoConfig};
 use crate::error::{Result, RlError};
@@ -139,7 +139,7 @@ impl Policy {
         };
         let mut obs_norm = RunningMeanStd::new(dim);
         if kind == PolicyKind::Graph
-            && let Some(floor) = physics::tasks::node_std_floor(spec.task, dim)
+            && let Some(floor) = spec.task.kind().and_then(|k| tasks::node_std_floor(k, dim))
         {
             obs_norm = obs_norm.with_floor(floor);
         }

@@ -2,20 +2,20 @@
 //! FC (from-scratch training), and reports how well the proxy ranks designs — Spearman's ρ and
 //! Kendall's τ with bootstrap intervals, the noise ceiling, the proxy's cost per candidate —
 //! in `OUT/results.md`, `OUT/calibration.json` and `OUT/scatter.png`. All the work is in
-//! [`report::calibrate`].
+//! [`lab::calibrate`].
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use evolution::config::ProxyKind;
 use evolution::{EvolutionConfig, setup};
-use report::calibrate::{CalibrateConfig, CalibrateProgress, run_calibration};
+use lab::calibrate::{CalibrateConfig, CalibrateProgress, run_calibration};
 
 /// Arguments of `morphogen calibrate`.
 #[derive(clap::Args)]
 pub struct Args {
     /// Task: hopper, ant, swimmer or gap.
-    pub task: String,
+    pub task: tasks::TaskKind,
     /// Score the `*.xml` in this directory instead of the seed designs and their variants.
     #[arg(long)]
     pub designs: Option<PathBuf>,
@@ -80,7 +80,7 @@ fn config_from_args(args: &Args) -> anyhow::Result<EvolutionConfig> {
         Some(p) => EvolutionConfig::from_file(p)?,
         None => EvolutionConfig::default(),
     };
-    c.task = args.task.clone();
+    c.task = args.task.into();
     if let Some(p) = args.proxy {
         c.fitness.proxy = p;
     }

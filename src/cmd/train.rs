@@ -9,8 +9,9 @@ use std::sync::Arc;
 
 use anyhow::Context;
 use indicatif::{ProgressBar, ProgressStyle};
-use physics::{Backend, TaskKind};
+use physics::Backend;
 use rl::{Checkpoint, IterationStats, PolicyKind, PpoConfig, RobotSetup, RunOptions, Start};
+use tasks::{BuiltinTask, TaskKind};
 
 /// Arguments of `morphogen train`.
 #[derive(clap::Args)]
@@ -108,15 +109,16 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         Some(path) => {
             mjcf::parse_file(path).with_context(|| format!("loading {}", path.display()))?
         }
-        None => physics::tasks::starting::starting_robot(args.task)
+        None => tasks::starting::starting_robot(args.task)
             .with_context(|| format!("loading the {} starting robot", args.task))?,
     };
     let hash = mjcf::canonical_hash(&model);
     let canonical = mjcf::write(&model);
-    let mut robot = RobotSetup::new(args.task, Arc::new(model), args.backend);
+    let mut task = BuiltinTask::new(args.task, args.backend);
     if let Some(h) = args.horizon {
-        robot.options.horizon = h;
+        task = task.with_horizon(h);
     }
+    let robot = RobotSetup::new(Arc::new(task), Arc::new(model));
 
     let (start, base) = match &args.init {
         Some(dir) => {

@@ -13,7 +13,7 @@ pub mod worker;
 
 use std::path::PathBuf;
 
-use physics::Backend;
+use tasks::TaskId;
 
 use crate::config::ProxyKind;
 use crate::stats::RolloutStats;
@@ -31,10 +31,8 @@ fn default_stage1_episodes() -> usize {
 pub struct EvalRequest {
     /// Individual id (for logs).
     pub id: u64,
-    /// Task name.
-    pub task: String,
-    /// Physics backend.
-    pub backend: Backend,
+    /// The task (an evaluator refuses a request for another task than its own).
+    pub task: TaskId,
     /// The design (canonical XML).
     pub xml: String,
     /// How the fitness is computed (reuse: stage 1 and 2 from `parent_policy`; scratch: a
@@ -49,13 +47,11 @@ pub struct EvalRequest {
     pub stage1_threshold: f64,
     /// Fine-tuning steps of stage 2.
     pub finetune_steps: u64,
-    /// Evaluation episodes of the stage-2 score.
+    /// Evaluation episodes of the stage-2 score (each as long as the evaluator's task's horizon).
     pub episodes: usize,
     /// Evaluation episodes of the stage-1 score.
     #[serde(default = "default_stage1_episodes")]
     pub stage1_episodes: usize,
-    /// Control steps per episode.
-    pub horizon: usize,
     /// Where to write the fine-tuned policy.
     pub policy_out: PathBuf,
     /// Seed of all randomness in this evaluation.
@@ -97,10 +93,8 @@ impl EvalResult {
 /// Training the base controller π0 on the seed designs.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct PretrainRequest {
-    /// Task name.
-    pub task: String,
-    /// Physics backend.
-    pub backend: Backend,
+    /// The task.
+    pub task: TaskId,
     /// Seed designs (canonical XML).
     pub seeds: Vec<String>,
     /// Training environment steps.
