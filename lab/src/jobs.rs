@@ -122,9 +122,9 @@ mod tests {
         let mut x = 0u64;
         let t1 = thread_cpu_seconds().unwrap();
         for i in 0..30_000_000u64 {
-            x = x.wrapping_mul(31).wrapping_add(i);
+            // black_box per step: the optimiser cannot fold the loop into a formula
+            x = std::hint::black_box(x.wrapping_mul(31).wrapping_add(i));
         }
-        std::hint::black_box(x);
         let busy = thread_cpu_seconds().unwrap() - t1;
         assert!(slept < 0.02, "sleeping cost {slept} s of CPU");
         assert!(busy > 0.005, "a busy loop cost {busy} s of CPU");
