@@ -164,7 +164,14 @@ fn evolve(server: &LocalServer, root: &Path, s: &Setup<'_>) -> Run {
         .arg(server.base_url())
         .args(["--model", s.model, "--generations", "1", "--islands", "1"])
         .args(["--offspring", &s.offspring.to_string()])
-        .args(["--pretrain-steps", "256", "--finetune-steps", "128"])
+        .args([
+            "--proxy",
+            "reuse",
+            "--pretrain-steps",
+            "256",
+            "--finetune-steps",
+            "128",
+        ])
         .args(["--workers", "1", "--eval-timeout", "300"])
         .arg("--seeds-dir")
         .arg(s.seeds)

@@ -10,7 +10,7 @@ use std::time::{Duration, Instant};
 const CONFIG: &str = r#"{
   "task": "hopper", "seed": 5, "islands": 2, "island_size": 3, "generations": 4, "offspring": 2,
   "migration": {"interval": 2, "rate": 0.3},
-  "fitness": {"pretrain_steps": 1024, "finetune_steps": 256, "episodes": 1, "horizon": 100,
+  "fitness": {"proxy": "reuse", "pretrain_steps": 1024, "finetune_steps": 256, "episodes": 1, "horizon": 100,
               "ppo": {"num_envs": 2, "num_steps": 128, "update_epochs": 2, "num_minibatches": 2}},
   "validation": {"stability_steps": 20},
   "evaluation": {"workers": 2, "timeout_seconds": 300}

@@ -13,7 +13,7 @@ use std::time::{Duration, Instant};
 /// Evaluations that run for minutes (a 10⁷-step fine-tune) after a few seconds of π0.
 const CONFIG: &str = r#"{
   "task": "hopper", "seed": 3, "islands": 1, "island_size": 5, "generations": 1, "offspring": 2,
-  "fitness": {"pretrain_steps": 256, "finetune_steps": 10000000, "episodes": 1, "horizon": 50,
+  "fitness": {"proxy": "reuse", "pretrain_steps": 256, "finetune_steps": 10000000, "episodes": 1, "horizon": 50,
               "ppo": {"num_envs": 2, "num_steps": 64, "update_epochs": 1, "num_minibatches": 2}},
   "validation": {"stability_steps": 10},
   "evaluation": {"workers": 2, "timeout_seconds": 600}

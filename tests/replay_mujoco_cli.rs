@@ -191,6 +191,8 @@ fn evolve_verifies_its_best_design_in_mujoco() {
         "1",
         "--island-size",
         "2",
+        "--proxy",
+        "reuse",
         "--pretrain-steps",
         "256",
         "--finetune-steps",

@@ -79,6 +79,8 @@ fn experiment_final_report_and_view_on_a_real_run() {
         "2",
         "--offspring",
         "2",
+        "--proxy",
+        "reuse",
         "--pretrain-steps",
         "2048",
         "--finetune-steps",

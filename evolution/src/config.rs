@@ -180,25 +180,26 @@ impl StartPolicy {
 #[serde(default, deny_unknown_fields)]
 pub struct FitnessConfig {
     /// Reuse (π0, two stages; the paper's) or scratch (a fresh MLP per candidate)
-    /// (default: reuse).
+    /// (default: scratch, the proxy that ranked the hopper designs closest to full training
+    /// in `morphogen calibrate`; see docs/results.md).
     pub proxy: ProxyKind,
     /// The policy a reuse proxy starts a child from (default: pi0).
     pub start: StartPolicy,
     /// PPO environment steps to train the base controller π0 on all seed designs,
-    /// interleaved (default: 20 000).
+    /// interleaved (default: 400 000).
     pub pretrain_steps: u64,
     /// Load π0 from this directory instead of training it (default: none).
     pub pi0: Option<PathBuf>,
     /// PPO environment steps of stage 2 per candidate: fine-tuning the start policy (reuse) or
-    /// training a fresh MLP (scratch) (default: 4 096).
+    /// training a fresh MLP (scratch) (default: 100 000, about 20 s on one core for the hopper).
     pub finetune_steps: u64,
     /// A child whose stage-1 (zero-shot) score is below this fraction of its parent's
     /// (positive) fitness stops after stage 1 (default: 0.3).
     pub stage1_threshold: f64,
     /// Evaluation episodes of the stage-2 score (deterministic policy, different reset noise)
-    /// (default: 2).
+    /// (default: 5).
     pub episodes: usize,
-    /// Evaluation episodes of the stage-1 score (default: 2).
+    /// Evaluation episodes of the stage-1 score (default: 5).
     pub stage1_episodes: usize,
     /// Control steps per evaluation episode (default: 1000, the paper's horizon).
     pub horizon: usize,
@@ -209,14 +210,14 @@ pub struct FitnessConfig {
 impl Default for FitnessConfig {
     fn default() -> Self {
         FitnessConfig {
-            proxy: ProxyKind::Reuse,
+            proxy: ProxyKind::Scratch,
             start: StartPolicy::Pi0,
-            pretrain_steps: 20_000,
+            pretrain_steps: 400_000,
             pi0: None,
-            finetune_steps: 4_096,
+            finetune_steps: 100_000,
             stage1_threshold: 0.3,
-            episodes: 2,
-            stage1_episodes: 2,
+            episodes: 5,
+            stage1_episodes: 5,
             horizon: 1000,
             ppo: rl::PpoConfig::default(),
         }

@@ -77,6 +77,7 @@ fn config() -> EvolutionConfig {
         offspring: 2,
         ..Default::default()
     };
+    c.fitness.proxy = evolution::config::ProxyKind::Reuse;
     c.fitness.pretrain_steps = 256;
     c.fitness.finetune_steps = 128;
     c.fitness.episodes = 1;

@@ -82,6 +82,7 @@ fn config(url: &str) -> EvolutionConfig {
     c.llm.client.max_retries = 0;
     c.llm.client.repair_attempts = 2;
     c.validation.stability_steps = 20;
+    c.fitness.proxy = evolution::config::ProxyKind::Reuse;
     c
 }
 

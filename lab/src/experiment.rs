@@ -344,7 +344,7 @@ pub fn run_experiment(
         progress.phase(&format!("evolving with {op}"));
         let (generations, evaluations, reached, secs) =
             evolve_one(cfg, config, &dir, &seeds, factory, progress)?;
-        if shared_pi0.is_none() {
+        if shared_pi0.is_none() && base.fitness.proxy.needs_pi0() {
             shared_pi0 = Some(dir.join("policies").join("pi0.ckpt"));
         }
         runs.push((op, dir, generations, evaluations, reached, secs));

@@ -50,7 +50,11 @@ pub struct Args {
     /// Offspring per island per generation.
     #[arg(long)]
     pub offspring: Option<usize>,
-    /// PPO steps of stage-2 fine-tuning per child.
+    /// Proxy fitness: reuse (π0 + fine-tuning, the paper's) or scratch (a fresh MLP per
+    /// candidate).
+    #[arg(long)]
+    pub proxy: Option<evolution::config::ProxyKind>,
+    /// PPO steps of stage 2 per candidate (fine-tuning π0, or training a fresh MLP).
     #[arg(long)]
     pub finetune_steps: Option<u64>,
     /// PPO steps to train π0 on the seed designs.
@@ -157,8 +161,8 @@ fn base_config(args: &Args) -> anyhow::Result<EvolutionConfig> {
     }
     set!(
         islands => islands, island_size => island_size, offspring => offspring,
-        finetune_steps => fitness.finetune_steps, pretrain_steps => fitness.pretrain_steps,
-        workers => evaluation.workers,
+        proxy => fitness.proxy, finetune_steps => fitness.finetune_steps,
+        pretrain_steps => fitness.pretrain_steps, workers => evaluation.workers,
     );
     args.llm.apply(&mut c.llm);
     c.validate()?;

@@ -254,7 +254,12 @@ pub fn config(seed: u64, generations: u32) -> EvolutionConfig {
         offspring: 3,
         ..Default::default()
     };
+    // the engine's reuse path (π0, stage 1, start policies) with the old small budgets
+    c.fitness.proxy = evolution::config::ProxyKind::Reuse;
+    c.fitness.pretrain_steps = 20_000;
     c.fitness.finetune_steps = 500;
+    c.fitness.episodes = 2;
+    c.fitness.stage1_episodes = 2;
     c.migration.interval = 2;
     c.migration.rate = 0.3;
     c.evaluation.workers = 2;
