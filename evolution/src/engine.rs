@@ -14,7 +14,7 @@ use std::time::Instant;
 use rand::RngExt;
 use rayon::prelude::*;
 
-use crate::config::EvolutionConfig;
+use crate::config::{EvolutionConfig, StartPolicy};
 use crate::critic::{Critic, CritiqueInput};
 use crate::error::{EvolutionError, Result};
 use crate::evaluate::{EvalRequest, EvalResult, Evaluator, PretrainRequest};
@@ -25,7 +25,7 @@ use crate::population::Population;
 use crate::progress::Progress;
 use crate::rng::{Purpose, derive_seed, stream};
 use crate::rundir::{GenerationRow, RunDir, RunState, STATE_VERSION};
-use crate::sampling::sample_pool;
+use crate::sampling::{Role, pick_parent, sample_pool};
 use crate::validate::{Validated, Validator};
 
 /// Structural distance between two individuals (normalised tree edit distance for MJCF).
@@ -95,14 +95,33 @@ struct Plan {
     island: usize,
     slot: usize,
     parents: Vec<Individual>,
+    /// How each parent entered the pool (elite, diverse, random), logged with the child.
+    roles: Vec<Role>,
 }
 
 /// A candidate between creation and evaluation.
 struct Candidate {
     ind: Individual,
-    /// The policy and fitness stage 1 uses (the first parent's).
+    /// The policy stage 1 and 2 start from (π0, or the first parent's).
     parent_policy: Option<PathBuf>,
+    /// The first parent's fitness (the stage-1 bar).
     parent_fitness: Option<f64>,
+}
+
+impl Candidate {
+    /// The fitness-cache key: the design and the policy its evaluation starts from, so a
+    /// design reached from another parent never reuses a score earned from another start.
+    fn cache_key(&self) -> String {
+        cache_key(&self.ind.xml_hash, self.parent_policy.as_deref())
+    }
+}
+
+/// The fitness-cache key of a design (canonical hash) evaluated from `start`.
+pub fn cache_key(hash: &str, start: Option<&std::path::Path>) -> String {
+    match start {
+        Some(p) => format!("{hash}@{}", p.display()),
+        None => format!("{hash}@-"),
+    }
 }
 
 impl Engine {
@@ -191,11 +210,13 @@ impl Engine {
             id: ind.id,
             task: self.config.task.clone(),
             xml: ind.xml.clone(),
+            proxy: f.proxy,
             parent_policy: parent_policy.map(|p| self.dir.abs(&p)),
             parent_fitness,
             stage1_threshold: f.stage1_threshold,
             finetune_steps: f.finetune_steps,
             episodes: f.episodes,
+            stage1_episodes: f.stage1_episodes,
             policy_out: self
                 .dir
                 .abs(&self.dir.policy_rel(&format!("{}.ckpt", ind.id))),
@@ -210,8 +231,7 @@ impl Engine {
             return Ok(()); // resume never re-adds seeds
         }
         let valid = self.validate_seeds(seeds)?;
-        progress.phase("base controller π0");
-        let pi0 = self.base_controller(&valid)?;
+        let pi0 = self.base_controller(&valid, progress)?;
         let mut cands = self.spread_seeds(&valid, &pi0);
         let m = self.config.islands;
         let mut state = RunState {
@@ -219,7 +239,7 @@ impl Engine {
             generation: 0,
             next_id: cands.len() as IndividualId,
             population: Population::new(m, self.config.island_size),
-            pi0: Some(pi0),
+            pi0,
             cache: Default::default(),
             evaluations: 0,
             rejected: 0,
@@ -256,11 +276,20 @@ impl Engine {
         Ok(valid)
     }
 
-    /// π0: the configured checkpoint, or one pretrained on the valid seeds (run-relative).
-    fn base_controller(&self, valid: &[(&SeedDesign, Validated)]) -> Result<PathBuf> {
-        if let Some(p) = &self.config.fitness.pi0 {
-            return Ok(p.clone());
+    /// π0 when the proxy uses one: the configured checkpoint, or one pretrained on all valid
+    /// seeds, interleaved (run-relative). None for the scratch proxy.
+    fn base_controller(
+        &self,
+        valid: &[(&SeedDesign, Validated)],
+        progress: &dyn Progress,
+    ) -> Result<Option<PathBuf>> {
+        if !self.config.fitness.proxy.needs_pi0() {
+            return Ok(None);
         }
+        if let Some(p) = &self.config.fitness.pi0 {
+            return Ok(Some(p.clone()));
+        }
+        progress.phase("base controller π0");
         let pi0_rel = self.dir.policy_rel("pi0.ckpt");
         let req = PretrainRequest {
             task: self.config.task.clone(),
@@ -273,7 +302,7 @@ impl Engine {
             .evaluator
             .pretrain(&req)
             .map_err(EvolutionError::Pretrain)?;
-        Ok(pi0_rel)
+        Ok(Some(pi0_rel))
     }
 
     /// Spreads the seeds over the islands: slot k takes seed k mod s and island k mod m, for
@@ -281,7 +310,7 @@ impl Engine {
     fn spread_seeds(
         &self,
         valid: &[(&SeedDesign, Validated)],
-        pi0: &std::path::Path,
+        pi0: &Option<PathBuf>,
     ) -> Vec<Candidate> {
         let m = self.config.islands;
         let slots = m.max(valid.len());
@@ -297,7 +326,7 @@ impl Engine {
                 };
                 Candidate {
                     ind,
-                    parent_policy: Some(pi0.to_path_buf()),
+                    parent_policy: pi0.clone(),
                     parent_fitness: None,
                 }
             })
@@ -312,26 +341,27 @@ impl Engine {
         cands: &mut [Candidate],
         progress: &dyn Progress,
     ) -> Vec<Individual> {
-        let (to_run, first_of) = Self::fresh_designs(state, cands);
-        let fresh = self.run_evaluations(state, cands, &to_run, progress);
+        let keys: Vec<String> = cands.iter().map(Candidate::cache_key).collect();
+        let (to_run, first_of) = Self::fresh_designs(state, cands, &keys);
+        let fresh = self.run_evaluations(state, cands, &keys, &to_run, progress);
         for (idx, c) in cands.iter_mut().enumerate() {
             if c.ind.rejection_reason.is_some() {
                 continue;
             }
-            let hash = &c.ind.xml_hash;
-            let (r, cached) = if let Some(r) = fresh.get(hash) {
-                (r.clone(), first_of.get(hash) != Some(&idx))
-            } else if let Some(r) = state.cache.get(hash) {
+            let key = &keys[idx];
+            let (r, cached) = if let Some(r) = fresh.get(key) {
+                (r.clone(), first_of.get(key) != Some(&idx))
+            } else if let Some(r) = state.cache.get(key) {
                 (r.clone(), true)
             } else {
                 (EvalResult::failed("no evaluation result"), false)
             };
             apply_result(c, &r, cached);
         }
-        // remember fresh results (successful ones) for later identical designs
-        for (hash, r) in fresh {
+        // remember fresh results (successful ones) for later identical requests
+        for (key, r) in fresh {
             if r.error.is_none() && r.fitness.is_some() {
-                state.cache.insert(hash, r);
+                state.cache.insert(key, r);
             }
         }
         self.critique_accepted(cands);
@@ -344,32 +374,35 @@ impl Engine {
             .collect()
     }
 
-    /// The candidates to evaluate: unrejected, not in the cache, and the first of each hash in
-    /// this batch. Returns their indices and the first index of each such hash.
+    /// The candidates to evaluate: unrejected, not in the cache, and the first of each cache
+    /// key (design, start policy) in this batch. Returns their indices and the first index of
+    /// each such key.
     fn fresh_designs(
         state: &RunState,
         cands: &[Candidate],
+        keys: &[String],
     ) -> (Vec<usize>, HashMap<String, usize>) {
         let mut first_of: HashMap<String, usize> = HashMap::new();
         let mut to_run: Vec<usize> = Vec::new();
         for (i, c) in cands.iter().enumerate() {
-            if c.ind.rejection_reason.is_some() || state.cache.contains_key(&c.ind.xml_hash) {
+            if c.ind.rejection_reason.is_some() || state.cache.contains_key(&keys[i]) {
                 continue;
             }
-            if !first_of.contains_key(&c.ind.xml_hash) {
-                first_of.insert(c.ind.xml_hash.clone(), i);
+            if !first_of.contains_key(&keys[i]) {
+                first_of.insert(keys[i].clone(), i);
                 to_run.push(i);
             }
         }
         (to_run, first_of)
     }
 
-    /// Runs the evaluator on `cands[to_run]` in one batch; results by hash, policy paths made
-    /// relative to the run directory.
+    /// Runs the evaluator on `cands[to_run]` in one batch; results by cache key, policy paths
+    /// made relative to the run directory.
     fn run_evaluations(
         &self,
         state: &mut RunState,
         cands: &[Candidate],
+        keys: &[String],
         to_run: &[usize],
         progress: &dyn Progress,
     ) -> HashMap<String, EvalResult> {
@@ -397,7 +430,7 @@ impl Engine {
         let mut fresh: HashMap<String, EvalResult> = HashMap::new();
         for (&i, mut r) in to_run.iter().zip(results) {
             r.policy = rel(r.policy.take());
-            fresh.insert(cands[i].ind.xml_hash.clone(), r);
+            fresh.insert(keys[i].clone(), r);
         }
         fresh
     }
@@ -442,7 +475,7 @@ impl Engine {
         let base_id = state.next_id;
         state.next_id += plans.len() as u64;
         let made = self.make_children(&state, &plans, g, base_id);
-        let mut cands = dedupe(&state, made);
+        let mut cands = dedupe(&state, made, self.config.fitness.start);
         let live = cands
             .iter()
             .filter(|c| c.ind.rejection_reason.is_none())
@@ -474,24 +507,31 @@ impl Engine {
                     Purpose::Operator,
                     &[g as u64, island.index as u64, slot as u64, 0],
                 );
-                let first = &members[pool[slot % pool.len()].0];
+                let Some((first_idx, first_role)) = pick_parent(&pool, &cfg.sampling, &mut rng)
+                else {
+                    continue;
+                };
+                let first = &members[first_idx];
                 let mut parents = vec![first.clone()];
+                let mut roles = vec![first_role];
                 if self.parts.crossover.is_some()
                     && pool.len() >= 2
                     && rng.random_bool(cfg.crossover_rate)
                 {
-                    let others: Vec<usize> = pool
+                    let others: Vec<(usize, Role)> = pool
                         .iter()
-                        .map(|p| p.0)
-                        .filter(|&i| members[i].id != first.id)
+                        .copied()
+                        .filter(|&(i, _)| members[i].id != first.id)
                         .collect();
-                    let other = others[rng.random_range(0..others.len())];
+                    let (other, role) = others[rng.random_range(0..others.len())];
                     parents.push(members[other].clone());
+                    roles.push(role);
                 }
                 plans.push(Plan {
                     island: island.index,
                     slot,
                     parents,
+                    roles,
                 });
             }
         }
@@ -563,6 +603,7 @@ impl Engine {
             ),
         };
         let mut ind = Individual {
+            parent_roles: plan.roles.clone(),
             guidance: if plan.parents.len() >= 2 {
                 None
             } else {
@@ -723,9 +764,10 @@ impl Engine {
 }
 
 /// Dedupe (sequential, in id order) against the island's members and earlier children on the
-/// same island in this generation; attaches each child's first parent's policy and fitness
-/// (π0 when the parent has no policy).
-fn dedupe(state: &RunState, made: Vec<Individual>) -> Vec<Candidate> {
+/// same island in this generation; attaches each child's start policy (π0, or with
+/// `start = parent` its first parent's policy, π0 when the parent has none) and its first
+/// parent's fitness.
+fn dedupe(state: &RunState, made: Vec<Individual>, start: StartPolicy) -> Vec<Candidate> {
     let mut seen: HashMap<(usize, String), IndividualId> = HashMap::new();
     let mut cands: Vec<Candidate> = Vec::with_capacity(made.len());
     for mut ind in made {
@@ -748,10 +790,14 @@ fn dedupe(state: &RunState, made: Vec<Individual>) -> Vec<Candidate> {
         }
         let first_parent = ind.parents.first().copied();
         let parent = first_parent.and_then(|p| island.members.iter().find(|m| m.id == p));
-        cands.push(Candidate {
-            parent_policy: parent
+        let parent_policy = match start {
+            StartPolicy::Pi0 => state.pi0.clone(),
+            StartPolicy::Parent => parent
                 .and_then(|p| p.policy.clone())
                 .or_else(|| state.pi0.clone()),
+        };
+        cands.push(Candidate {
+            parent_policy,
             parent_fitness: parent.and_then(|p| p.fitness),
             ind,
         });

@@ -42,6 +42,7 @@ pub mod setup;
 pub mod stats;
 pub mod ted_distance;
 pub mod validate;
+pub mod variants;
 
 pub use config::{EvolutionConfig, OperatorKind};
 pub use engine::{Components, Distance, Engine, ModelSource, SeedDesign};

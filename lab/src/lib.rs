@@ -6,14 +6,20 @@
 //!   several seeds (FC / FTC budgets) → `final.json`, `final.md` (Table 1) in `RUN-final/`;
 //! * [`experiment`]: run several operators under one evaluation budget and seed, then the
 //!   final evaluation of each → `results.md` (Table 1 by operator, improvement over the seed
-//!   designs, Table 3 similarity, Table 4 diversity).
+//!   designs, Table 3 similarity, Table 4 diversity);
+//! * [`calibrate`]: how well a proxy fitness ranks designs the way full training from scratch
+//!   does (Spearman ρ, Kendall τ, noise ceiling) → `calibration.json`, `results.md`.
 
 #![warn(missing_docs)]
 
+pub mod calibrate;
 pub mod error;
 pub mod experiment;
 pub mod final_eval;
+pub mod jobs;
+pub mod rank;
 
+pub use calibrate::{CalibrateConfig, Calibration, run_calibration};
 pub use error::{LabError, Result};
 pub use experiment::{ExperimentConfig, run_experiment};
 pub use final_eval::{FinalProgress, Training, evaluate_designs, run_final};

@@ -144,10 +144,16 @@ impl Policy {
         };
         let shape = shape_for(kind, spec, config);
         let params = crate::arch::init(&shape, config.init_log_std, &mut rng);
+        let mut obs_norm = RunningMeanStd::new(dim);
+        if kind == PolicyKind::Graph
+            && let Some(floor) = spec.task.kind().and_then(|k| tasks::node_std_floor(k, dim))
+        {
+            obs_norm = obs_norm.with_floor(floor);
+        }
         Ok(Policy {
             model: Model::new(shape, config.activation, params, spec),
             spec: spec.clone(),
-            obs_norm: RunningMeanStd::new(dim),
+            obs_norm,
             return_stats: RunningMeanStd::new(1),
             steps_trained: 0,
             config: config.clone(),

@@ -31,6 +31,14 @@ impl TaskKind {
         TaskKind::Gap,
     ];
 
+    /// Unit vector in the ground plane (x, y) along which the task rewards progress and the
+    /// score is measured: +x for all four benchmarks (their reward is the root's x velocity).
+    pub fn forward(self) -> [f64; 2] {
+        match self {
+            TaskKind::Hopper | TaskKind::Ant | TaskKind::Swimmer | TaskKind::Gap => [1.0, 0.0],
+        }
+    }
+
     /// The lowercase name used on the command line and in files.
     pub fn name(self) -> &'static str {
         match self {
@@ -94,6 +102,12 @@ impl TaskId {
             TaskId::Builtin(k) => k.name(),
             TaskId::Custom(name) => name,
         }
+    }
+
+    /// Unit vector in the ground plane along which the score is measured: the benchmark's
+    /// [`TaskKind::forward`], +x for a custom task.
+    pub fn forward(&self) -> [f64; 2] {
+        self.kind().map_or([1.0, 0.0], TaskKind::forward)
     }
 
     /// The built-in benchmark, for a built-in id.
