@@ -155,6 +155,51 @@ pub struct EvaluationConfig {
     /// Run each evaluation in its own process so a hang can be killed and a crash cannot take
     /// the run down (default: true). In-process evaluation cannot stop a hung evaluation.
     pub subprocess: bool,
+    /// Where the worker processes run: `local` child processes (default) or `slurm` jobs.
+    pub executor: ExecutorKind,
+    /// Options passed to every `srun` of the Slurm executor, separated by white space
+    /// (`--partition=cpu --account=lab -c 4`; default: none).
+    pub executor_opts: String,
+}
+
+/// Where evaluation workers run (see `evaluate::executor`).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum ExecutorKind {
+    /// Child processes of the engine.
+    #[default]
+    Local,
+    /// One Slurm job (or job step of the engine's allocation) per worker.
+    Slurm,
+}
+
+impl ExecutorKind {
+    /// The lowercase name used on the command line and in files.
+    pub fn name(self) -> &'static str {
+        match self {
+            ExecutorKind::Local => "local",
+            ExecutorKind::Slurm => "slurm",
+        }
+    }
+}
+
+impl std::fmt::Display for ExecutorKind {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl std::str::FromStr for ExecutorKind {
+    type Err = String;
+    fn from_str(s: &str) -> std::result::Result<Self, Self::Err> {
+        match s {
+            "local" => Ok(ExecutorKind::Local),
+            "slurm" => Ok(ExecutorKind::Slurm),
+            other => Err(format!(
+                "unknown executor `{other}` (expected local or slurm)"
+            )),
+        }
+    }
 }
 
 impl Default for EvaluationConfig {
@@ -163,6 +208,8 @@ impl Default for EvaluationConfig {
             workers: 0,
             timeout_seconds: 600.0,
             subprocess: true,
+            executor: ExecutorKind::Local,
+            executor_opts: String::new(),
         }
     }
 }
@@ -335,6 +382,13 @@ impl EvolutionConfig {
                 "evaluation.timeout_seconds {} must be positive",
                 self.evaluation.timeout_seconds
             ));
+        }
+        if self.evaluation.executor == ExecutorKind::Slurm && !self.evaluation.subprocess {
+            problems.push(
+                "evaluation.executor slurm runs worker processes: it needs evaluation.subprocess \
+                 true (drop --in-process)"
+                    .into(),
+            );
         }
         if problems.is_empty() {
             Ok(())

@@ -2,8 +2,8 @@
 //!
 //! A resumed run continues the stored configuration. Some settings say where the work runs,
 //! not what the run is, and may follow a server or a machine that moved: the LLM's URL and
-//! model, the number of evaluation workers ([`RESUMABLE`]; an executor's settings join the
-//! list the same way). A requested value for any other setting must equal the stored one,
+//! model, the number of evaluation workers, the executor and its options ([`RESUMABLE`]). A
+//! requested value for any other setting must equal the stored one,
 //! else the resume is refused with a message naming the flag and both values. Every accepted
 //! change is a [`ConfigChange`], appended to `config_history.jsonl` in the run directory.
 //!
@@ -24,6 +24,8 @@ pub const RESUMABLE: &[&str] = &[
     "llm.client.base_url",
     "llm.client.model",
     "evaluation.workers",
+    "evaluation.executor",
+    "evaluation.executor_opts",
 ];
 
 /// File in the run directory that records every change.
@@ -158,6 +160,21 @@ pub fn history(dir: &Path) -> Result<Vec<ConfigChange>> {
         .collect()
 }
 
+/// Applies `requested` to the configuration stored in the run directory `dir` before it is
+/// resumed: writes the changed `config.json`, appends the changes to the history (at the
+/// checkpointed generation) and returns them. Nothing is written when nothing changes.
+pub fn apply_to_run(dir: &Path, requested: &[Requested]) -> Result<Vec<ConfigChange>> {
+    let run = crate::rundir::RunDir::existing(dir)?;
+    let stored = run.read_config()?;
+    let generation = run.load_state()?.map_or(0, |s| s.generation);
+    let (config, changes) = apply(&stored, requested, RESUMABLE, generation)?;
+    if !changes.is_empty() {
+        run.write_config(&config)?;
+        record(dir, &changes)?;
+    }
+    Ok(changes)
+}
+
 /// The stored value at `path`, for messages and tests.
 pub fn value_at(config: &EvolutionConfig, path: &str) -> Option<Value> {
     let json = serde_json::to_value(config).ok()?;
@@ -206,6 +223,34 @@ mod tests {
         record(&dir, &changes).unwrap();
         record(&dir, &changes[..1]).unwrap();
         assert_eq!(history(&dir).unwrap().len(), 4);
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    #[test]
+    fn a_runs_executor_changes_in_its_config_file_and_history() {
+        let dir = std::env::temp_dir().join(format!("morphogen-resume-run-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        let run = crate::rundir::RunDir::create(&dir, &EvolutionConfig::default()).unwrap();
+        let req = [
+            Requested::new("--executor", "evaluation.executor", "slurm"),
+            Requested::new("--executor-opts", "evaluation.executor_opts", "-c 2"),
+        ];
+        let changes = apply_to_run(&dir, &req).unwrap();
+        assert_eq!(changes.len(), 2);
+        let c = run.read_config().unwrap();
+        assert_eq!(c.evaluation.executor, crate::config::ExecutorKind::Slurm);
+        assert_eq!(c.evaluation.executor_opts, "-c 2");
+        assert_eq!(history(&dir).unwrap(), changes);
+        // asking again for what is stored changes and records nothing
+        assert!(apply_to_run(&dir, &req).unwrap().is_empty());
+        assert_eq!(history(&dir).unwrap().len(), 2);
+        let err = apply_to_run(
+            &dir,
+            &[Requested::new("--executor", "evaluation.executor", "pbs")],
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(err.contains("invalid") && err.contains("pbs"), "{err}");
         let _ = std::fs::remove_dir_all(&dir);
     }
 

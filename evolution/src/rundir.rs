@@ -165,9 +165,7 @@ impl RunDir {
         fs::create_dir_all(dir.root.join("policies"))
             .map_err(|e| EvolutionError::io(&dir.root, e))?;
         fs::create_dir_all(dir.root.join("best")).map_err(|e| EvolutionError::io(&dir.root, e))?;
-        let text = serde_json::to_string_pretty(config)
-            .map_err(|e| EvolutionError::Config(e.to_string()))?;
-        write_atomic(&dir.root.join("config.json"), text.as_bytes())?;
+        dir.write_config(config)?;
         for (name, content) in [
             ("individuals.jsonl", String::new()),
             ("generations.csv", format!("{GENERATIONS_HEADER}\n")),
@@ -247,6 +245,13 @@ impl RunDir {
             path,
             message: e.to_string(),
         })
+    }
+
+    /// Writes `config.json` (atomically).
+    pub fn write_config(&self, config: &EvolutionConfig) -> Result<()> {
+        let text = serde_json::to_string_pretty(config)
+            .map_err(|e| EvolutionError::Config(e.to_string()))?;
+        write_atomic(&self.root.join("config.json"), text.as_bytes())
     }
 
     /// Reads `generations.csv` (none when the file does not exist yet).

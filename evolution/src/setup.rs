@@ -11,11 +11,14 @@ use std::time::Duration;
 use tasks::{BuiltinTask, TaskFactory};
 
 use crate::bounds::DesignBounds;
-use crate::config::{EvolutionConfig, OperatorKind};
+use crate::config::{EvaluationConfig, EvolutionConfig, ExecutorKind, OperatorKind};
 use crate::critic::HeuristicCritic;
 use crate::engine::{Components, SeedDesign};
 use crate::error::{EvolutionError, Result};
 use crate::evaluate::Evaluator;
+use crate::evaluate::executor::{Executor, LocalExecutor};
+use crate::evaluate::process::{self, Cancel};
+use crate::evaluate::slurm::{SlurmExecutor, split_options};
 use crate::evaluate::subprocess::SubprocessEvaluator;
 use crate::mjcf_validator::MjcfValidator;
 use crate::operators::blind::BlindOperator;
@@ -87,22 +90,62 @@ pub fn task_factory(config: &EvolutionConfig) -> Result<Arc<dyn TaskFactory>> {
     ))
 }
 
-/// The evaluator the configuration asks for: PPO in worker processes (`worker` is the
-/// command that serves [`crate::evaluate::worker`] requests), or in this process.
+/// The evaluator the configuration asks for: PPO in local worker processes (`worker` is the
+/// command that serves [`crate::evaluate::worker`] requests), or in this process. A
+/// configuration with the Slurm executor needs its run directory: use [`evaluator_with`] and
+/// [`executor`].
 pub fn evaluator(
     config: &EvolutionConfig,
     worker: Option<(PathBuf, Vec<String>)>,
 ) -> Result<Arc<dyn Evaluator>> {
+    if config.evaluation.executor != ExecutorKind::Local && worker.is_some() {
+        return Err(EvolutionError::Config(format!(
+            "evaluation.executor {} needs the run directory: build the evaluator with \
+             setup::evaluator_with and setup::executor",
+            config.evaluation.executor
+        )));
+    }
+    evaluator_with(config, worker, Arc::new(LocalExecutor))
+}
+
+/// The evaluator of a configuration with its workers run by `executor` (PPO in this process
+/// when there is no `worker` command or `evaluation.subprocess` is off).
+pub fn evaluator_with(
+    config: &EvolutionConfig,
+    worker: Option<(PathBuf, Vec<String>)>,
+    executor: Arc<dyn Executor>,
+) -> Result<Arc<dyn Evaluator>> {
     Ok(match worker {
-        Some((program, args)) if config.evaluation.subprocess => {
-            Arc::new(SubprocessEvaluator::local(
+        Some((program, args)) if config.evaluation.subprocess => Arc::new(SubprocessEvaluator {
+            executor,
+            ..SubprocessEvaluator::local(
                 program,
                 args,
                 Duration::from_secs_f64(config.evaluation.timeout_seconds),
-            ))
-        }
+            )
+        }),
         _ => Arc::new(rl_evaluator(config)?),
     })
+}
+
+/// Where the worker jobs of the run in `run_dir` run (`evaluation.executor`): local child
+/// processes, or Slurm jobs with `evaluation.executor_opts` (checked to answer `sinfo`, and
+/// cancelled by [`process::interrupt`] for as long as the executor lives). Call
+/// [`Executor::cancel_stale`] once the run directory is known to be this run's.
+pub fn executor(evaluation: &EvaluationConfig, run_dir: &Path) -> Result<Arc<dyn Executor>> {
+    let executor: Arc<dyn Executor> = match evaluation.executor {
+        ExecutorKind::Local => Arc::new(LocalExecutor),
+        ExecutorKind::Slurm => {
+            let slurm = SlurmExecutor::new(run_dir, split_options(&evaluation.executor_opts))
+                .and_then(|s| s.check().map(|()| s))
+                .map_err(|e| EvolutionError::Config(format!("evaluation.executor slurm: {e}")))?;
+            let slurm = Arc::new(slurm);
+            let hook: Arc<dyn Cancel> = slurm.clone();
+            process::on_interrupt(&hook);
+            slurm
+        }
+    };
+    Ok(executor)
 }
 
 /// The in-process PPO evaluator of a configuration with a built-in task (what a worker

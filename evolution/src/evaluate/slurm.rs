@@ -210,6 +210,14 @@ impl SlurmExecutor {
         })
     }
 
+    /// Checks that a cluster answers (`sinfo`), so a run fails at its start, not candidate by
+    /// candidate.
+    pub fn check(&self) -> Result<(), String> {
+        slurm_command("sinfo", &["-h", "-o", "%P"])
+            .map(|_| ())
+            .map_err(|e| format!("no Slurm cluster answers: {e}"))
+    }
+
     /// The run id in every job name.
     pub fn run(&self) -> &str {
         &self.run

@@ -118,7 +118,8 @@ impl Evaluator for SubprocessEvaluator {
             .iter()
             .filter_map(|j| j.as_ref().ok().cloned())
             .collect();
-        let mut answers = run_batch(self.executor.as_ref(), &runnable, workers, done).into_iter();
+        let mut answers =
+            run_batch(self.executor.as_ref(), &runnable, workers, &|_, _| done()).into_iter();
         jobs.into_iter()
             .map(|j| match j {
                 Ok(_) => {
