@@ -49,13 +49,21 @@ enum Command {
     Report(cmd::report::Args),
     /// Write a self-contained HTML viewer for a run, a robot or a trajectory.
     View(cmd::view::Args),
+    /// Internal: serve one training job of a final evaluation on stdin/stdout.
+    #[command(hide = true)]
+    TrainWorker,
 }
 
 fn main() -> ExitCode {
     restore_default_sigpipe();
     let cli = Cli::parse();
     // a worker keeps the default actions (it is killed with its group) and its threads for work
-    if !matches!(&cli.command, Command::Evolve(args) if args.is_worker()) {
+    let worker = match &cli.command {
+        Command::Evolve(args) => args.is_worker(),
+        Command::TrainWorker => true,
+        _ => false,
+    };
+    if !worker {
         stop_workers_on_interrupt();
     }
     let result = match cli.command {
@@ -75,6 +83,7 @@ fn main() -> ExitCode {
         Command::Experiment(args) => cmd::experiment::run(*args),
         Command::Report(args) => cmd::report::run(args),
         Command::View(args) => cmd::view::run(args),
+        Command::TrainWorker => cmd::final_eval::serve_training(),
     };
     match result {
         Ok(code) => code,

@@ -38,7 +38,9 @@ use report::{ReportOptions, write_report};
 use tasks::{BuiltinTask, TaskId, TaskKind};
 
 use crate::error::{LabError, Result};
-use crate::final_eval::{FinalProgress, Training, evaluate_designs, seed_specs, top_specs};
+use crate::final_eval::{
+    FinalProgress, Runner, Training, evaluate_designs_on, seed_specs, top_specs,
+};
 
 /// Settings of an experiment.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -304,7 +306,7 @@ fn evolve_one(
     }
 }
 
-/// Runs the experiment on `task` into `out`.
+/// Runs the experiment on `task` into `out`, the final evaluations' training in this process.
 pub fn run_experiment(
     task: TaskKind,
     cfg: &ExperimentConfig,
@@ -312,6 +314,27 @@ pub fn run_experiment(
     seeds_dir: &Path,
     factory: &ComponentsFactory<'_>,
     progress: &dyn ExperimentProgress,
+) -> Result<ExperimentResults> {
+    run_experiment_on(
+        task,
+        cfg,
+        out,
+        seeds_dir,
+        factory,
+        progress,
+        &Runner::Threads,
+    )
+}
+
+/// [`run_experiment`] with the final evaluations' training jobs run by `runner`.
+pub fn run_experiment_on(
+    task: TaskKind,
+    cfg: &ExperimentConfig,
+    out: &Path,
+    seeds_dir: &Path,
+    factory: &ComponentsFactory<'_>,
+    progress: &dyn ExperimentProgress,
+    runner: &Runner,
 ) -> Result<ExperimentResults> {
     cfg.validate()?;
     let started = Instant::now();
@@ -354,12 +377,13 @@ pub fn run_experiment(
     let training = final_training(task, cfg, &base);
     let seed_designs = seed_specs(&first);
     progress.phase("final evaluation of the seed designs");
-    let seeds_report = evaluate_designs(
+    let seeds_report = evaluate_designs_on(
         &training,
         &seed_designs,
         &cfg.final_eval,
         &out.join("seed-designs"),
         progress.final_eval(),
+        runner,
     )?;
     let seed_pairs: Vec<(String, String)> = seed_designs
         .iter()
@@ -384,7 +408,7 @@ pub fn run_experiment(
         }
         progress.phase(&format!("final evaluation of {op}'s top designs"));
         let final_dir = PathBuf::from(format!("{}-final", op.name()));
-        let final_report = evaluate_designs(
+        let final_report = evaluate_designs_on(
             &training,
             &designs,
             &FinalConfig {
@@ -393,6 +417,7 @@ pub fn run_experiment(
             },
             &out.join(&final_dir),
             progress.final_eval(),
+            runner,
         )?;
         let div: Vec<(String, String)> = run
             .top_generated(cfg.diversity_top)

@@ -22,13 +22,15 @@ use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex};
 
 use evolution::RunData;
+use evolution::evaluate::executor::{Executor, Job, run_batch};
+use evolution::evaluate::process::WorkerCommand;
 use evolution::rundir::{safe_name, seed_name};
 use physics::Backend;
 use report::error::write_file;
 use report::finals::{DesignOrigin, DesignResult, DesignSpec, FinalConfig, FinalReport, SeedRun};
 use rl::run::TrainDir;
 use rl::{PolicyKind, PpoConfig, RobotSetup, RunOptions, RunSummary, Start};
-use tasks::{BuiltinTask, TaskFactory};
+use tasks::{BuiltinTask, TaskFactory, TaskKind};
 
 use crate::error::{LabError, Result};
 
@@ -138,11 +140,22 @@ pub fn run_final(
     out: &Path,
     progress: &dyn FinalProgress,
 ) -> Result<FinalReport> {
+    run_final_on(run_dir, cfg, out, progress, &Runner::Threads)
+}
+
+/// [`run_final`] with the training jobs run by `runner`.
+pub fn run_final_on(
+    run_dir: &Path,
+    cfg: &FinalConfig,
+    out: &Path,
+    progress: &dyn FinalProgress,
+    runner: &Runner,
+) -> Result<FinalReport> {
     let run = RunData::load(run_dir)?;
     outside_run(run_dir, out)?;
     let designs = select_designs(&run, cfg)?;
     let training = Training::for_run(&run, cfg)?;
-    evaluate_designs(&training, &designs, cfg, out, progress)
+    evaluate_designs_on(&training, &designs, cfg, out, progress, runner)
 }
 
 /// Refuses an output directory inside the run directory `run`.
@@ -161,14 +174,27 @@ pub fn outside_run(run: &Path, out: &Path) -> Result<()> {
 }
 
 /// Retrains `designs` over `cfg.seeds` seeds into `out/<stem>/` and writes `out/<stem>.json`
-/// and `out/<stem>.md`. Every design is built on the training's task first, so a design the
-/// task cannot run is reported before any training starts.
+/// and `out/<stem>.md`, training in this process's threads. Every design is built on the
+/// training's task first, so a design the task cannot run is reported before any training
+/// starts.
 pub fn evaluate_designs(
     training: &Training,
     designs: &[DesignSpec],
     cfg: &FinalConfig,
     out: &Path,
     progress: &dyn FinalProgress,
+) -> Result<FinalReport> {
+    evaluate_designs_on(training, designs, cfg, out, progress, &Runner::Threads)
+}
+
+/// [`evaluate_designs`] with the training jobs run by `runner`.
+pub fn evaluate_designs_on(
+    training: &Training,
+    designs: &[DesignSpec],
+    cfg: &FinalConfig,
+    out: &Path,
+    progress: &dyn FinalProgress,
+    runner: &Runner,
 ) -> Result<FinalReport> {
     cfg.validate()?;
     let ppo = &training.ppo;
@@ -204,76 +230,33 @@ pub fn evaluate_designs(
         .flat_map(|d| (0..cfg.seeds as u64).map(move |s| (d, cfg.first_seed + s)))
         .collect();
     let workers = cfg.effective_workers().clamp(1, jobs.len().max(1));
-    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
-    let threads_per_job = (cores / workers).max(1);
     progress.started(jobs.len());
     let started = std::time::Instant::now();
-    let next = AtomicUsize::new(0);
-    let failed = AtomicBool::new(false);
-    let results: Mutex<Vec<Option<Result<SeedRun>>>> =
-        Mutex::new((0..jobs.len()).map(|_| None).collect());
-    std::thread::scope(|scope| {
-        for _ in 0..workers {
-            scope.spawn(|| {
-                let pool = rayon::ThreadPoolBuilder::new()
-                    .num_threads(threads_per_job)
-                    .build();
-                loop {
-                    if failed.load(Ordering::SeqCst) {
-                        return;
-                    }
-                    let k = next.fetch_add(1, Ordering::SeqCst);
-                    let Some(&(d, seed)) = jobs.get(k) else {
-                        return;
-                    };
-                    let design = &designs[d];
-                    let rel = PathBuf::from(stem)
-                        .join(&design.label)
-                        .join(format!("seed{seed}"));
-                    let job = || {
-                        train_one(
-                            &robots[d],
-                            design,
-                            seed,
-                            ppo,
-                            cfg,
-                            &root.join(&design.label).join(format!("seed{seed}")),
-                            &rel,
-                        )
-                    };
-                    let r = match &pool {
-                        Ok(pool) => pool.install(job),
-                        Err(e) => Err(LabError::Config(format!(
-                            "cannot start a training thread pool: {e}"
-                        ))),
-                    };
-                    match &r {
-                        Ok(run) => progress.job_done(&design.label, seed, run),
-                        Err(_) => failed.store(true, Ordering::SeqCst),
-                    }
-                    if let Ok(mut all) = results.lock() {
-                        all[k] = Some(r);
-                    }
-                }
-            });
-        }
-    });
-    let results = results
-        .into_inner()
-        .map_err(|_| LabError::Config("a training thread panicked".into()))?;
+    let batch = Batch {
+        designs,
+        jobs: &jobs,
+        cfg,
+        ppo,
+        root: &root,
+        progress,
+    };
+    let (results, failed) = match runner {
+        Runner::Threads => batch.in_threads(&robots, workers),
+        Runner::Workers(w) => batch.on_workers(training, w)?,
+    };
     let mut per_design: Vec<Vec<SeedRun>> = vec![Vec::new(); designs.len()];
     for (k, r) in results.into_iter().enumerate() {
         match r {
             Some(Ok(run)) => per_design[jobs[k].0].push(run),
             Some(Err(e)) => return Err(e),
             None => {
-                if !failed.load(Ordering::SeqCst) {
+                if !failed {
                     return Err(LabError::Config(format!("job {k} produced no result")));
                 }
             }
         }
     }
-    if failed.load(Ordering::SeqCst) {
+    if failed {
         return Err(LabError::Config("a training job failed".into()));
     }
     let designs: Vec<DesignResult> = designs
@@ -297,6 +280,227 @@ pub fn evaluate_designs(
     write_file(&out.join(format!("{stem}.json")), json)?;
     write_file(&out.join(format!("{stem}.md")), report.markdown())?;
     Ok(report)
+}
+
+/// Where the (design × seed) training jobs of a final evaluation run.
+#[derive(Debug, Clone, Default)]
+pub enum Runner {
+    /// In this process, `workers` threads at a time, each with its own thread pool.
+    #[default]
+    Threads,
+    /// As worker processes through an executor (local child processes, Slurm jobs): only for
+    /// a built-in task (a worker rebuilds it from the task kind, backend and
+    /// [`FinalConfig::horizon`]).
+    Workers(TrainWorkers),
+}
+
+/// Training jobs as worker processes: `worker` serves one [`TrainJob`] on stdin
+/// ([`serve_training`]; the binary's `morphogen train-worker`), `executor` runs it.
+#[derive(Debug, Clone)]
+pub struct TrainWorkers {
+    /// Where the workers run.
+    pub executor: Arc<dyn Executor>,
+    /// The worker command.
+    pub worker: WorkerCommand,
+}
+
+/// One training job of a final evaluation as a worker request: a design trained on one seed
+/// into `dir`.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct TrainJob {
+    /// The built-in task the design is trained on.
+    pub task: TaskKind,
+    /// The simulator backend.
+    pub backend: Backend,
+    /// The design.
+    pub design: DesignSpec,
+    /// The training seed.
+    pub seed: u64,
+    /// PPO settings.
+    pub ppo: PpoConfig,
+    /// The final evaluation's settings (budget, policy, evaluation episodes, horizon).
+    pub cfg: FinalConfig,
+    /// The training run's directory.
+    pub dir: PathBuf,
+    /// The same, relative to the evaluation's output directory (recorded in the report).
+    pub rel: PathBuf,
+}
+
+/// A worker's answer to a [`TrainJob`]: the seed's result, or why training failed.
+pub type TrainAnswer = std::result::Result<SeedRun, String>;
+
+/// Serves one [`TrainJob`]: reads it from `input`, trains, writes a [`TrainAnswer`] to
+/// `output`. Errors only when the request cannot be read or the answer not written.
+pub fn serve_training(input: impl std::io::Read, mut output: impl std::io::Write) -> Result<()> {
+    let job: TrainJob = serde_json::from_reader(input)
+        .map_err(|e| LabError::Config(format!("training worker request: {e}")))?;
+    let answer: TrainAnswer = train_job(&job).map_err(|e| e.to_string());
+    serde_json::to_writer(&mut output, &answer)
+        .map_err(|e| LabError::Config(format!("training worker answer: {e}")))?;
+    output
+        .flush()
+        .map_err(|e| LabError::Config(format!("training worker answer: {e}")))
+}
+
+/// Runs a [`TrainJob`] in this process.
+fn train_job(job: &TrainJob) -> Result<SeedRun> {
+    let mut task = BuiltinTask::new(job.task, job.backend);
+    if let Some(h) = job.cfg.horizon {
+        task = task.with_horizon(h);
+    }
+    let model =
+        mjcf::parse_str(&job.design.xml, ".", &job.design.label).map_err(|e| LabError::Design {
+            design: job.design.label.clone(),
+            message: e.to_string(),
+        })?;
+    let robot = RobotSetup::new(Arc::new(task), Arc::new(model));
+    train_one(
+        &robot,
+        &job.design,
+        job.seed,
+        &job.ppo,
+        &job.cfg,
+        &job.dir,
+        &job.rel,
+    )
+}
+
+/// The (design × seed) jobs of one final evaluation and where their results go.
+struct Batch<'a> {
+    designs: &'a [DesignSpec],
+    jobs: &'a [(usize, u64)],
+    cfg: &'a FinalConfig,
+    ppo: &'a PpoConfig,
+    root: &'a Path,
+    progress: &'a dyn FinalProgress,
+}
+
+/// Each job's result (`None`: not run because another failed) and whether any failed.
+type BatchResults = (Vec<Option<Result<SeedRun>>>, bool);
+
+impl Batch<'_> {
+    /// Job `k`'s design, seed, directory and directory relative to the output.
+    fn job(&self, k: usize) -> (&DesignSpec, u64, PathBuf, PathBuf) {
+        let (d, seed) = self.jobs[k];
+        let design = &self.designs[d];
+        let rel = PathBuf::from(self.cfg.stem())
+            .join(&design.label)
+            .join(format!("seed{seed}"));
+        let dir = self.root.join(&design.label).join(format!("seed{seed}"));
+        (design, seed, dir, rel)
+    }
+
+    /// `workers` threads at a time, each on its own pool of cores ÷ workers threads; stops
+    /// taking jobs after the first failure.
+    fn in_threads(&self, robots: &[RobotSetup], workers: usize) -> BatchResults {
+        let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+        let threads_per_job = (cores / workers).max(1);
+        let next = AtomicUsize::new(0);
+        let failed = AtomicBool::new(false);
+        let results: Mutex<Vec<Option<Result<SeedRun>>>> =
+            Mutex::new((0..self.jobs.len()).map(|_| None).collect());
+        std::thread::scope(|scope| {
+            for _ in 0..workers {
+                scope.spawn(|| {
+                    let pool = rayon::ThreadPoolBuilder::new()
+                        .num_threads(threads_per_job)
+                        .build();
+                    loop {
+                        if failed.load(Ordering::SeqCst) {
+                            return;
+                        }
+                        let k = next.fetch_add(1, Ordering::SeqCst);
+                        if k >= self.jobs.len() {
+                            return;
+                        }
+                        let (design, seed, dir, rel) = self.job(k);
+                        let robot = &robots[self.jobs[k].0];
+                        let job = || train_one(robot, design, seed, self.ppo, self.cfg, &dir, &rel);
+                        let r = match &pool {
+                            Ok(pool) => pool.install(job),
+                            Err(e) => Err(LabError::Config(format!(
+                                "cannot start a training thread pool: {e}"
+                            ))),
+                        };
+                        match &r {
+                            Ok(run) => self.progress.job_done(&design.label, seed, run),
+                            Err(_) => failed.store(true, Ordering::SeqCst),
+                        }
+                        if let Ok(mut all) = results.lock() {
+                            all[k] = Some(r);
+                        }
+                    }
+                });
+            }
+        });
+        let failed = failed.load(Ordering::SeqCst);
+        let results = results.into_inner().unwrap_or_else(|p| p.into_inner());
+        (results, failed)
+    }
+
+    /// Every job as a worker process through the executor, `cfg.workers` at once (0: the
+    /// executor's default); a job that fails fails the evaluation once all have ended.
+    fn on_workers(&self, training: &Training, w: &TrainWorkers) -> Result<BatchResults> {
+        let id = training.tasks.id();
+        let (Some(task), Some(backend)) = (id.kind(), training.backend) else {
+            return Err(LabError::Config(format!(
+                "training jobs in worker processes need a built-in task and its backend; `{id}` \
+                 trains in this process only"
+            )));
+        };
+        let jobs: Vec<Job<'_>> = (0..self.jobs.len())
+            .map(|k| {
+                let (design, seed, dir, rel) = self.job(k);
+                let request = TrainJob {
+                    task,
+                    backend,
+                    design: design.clone(),
+                    seed,
+                    ppo: self.ppo.clone(),
+                    cfg: self.cfg.clone(),
+                    dir,
+                    rel,
+                };
+                let input = serde_json::to_string(&request)
+                    .map_err(|e| LabError::Config(format!("encoding a training job: {e}")))?;
+                Ok(Job {
+                    name: format!("{}-{}-seed{seed}", self.cfg.stem(), design.label),
+                    input,
+                    worker: &w.worker,
+                    timeout: None,
+                })
+            })
+            .collect::<Result<_>>()?;
+        let done = |k: usize, answer: &std::result::Result<String, String>| {
+            if let Ok(Ok(run)) = decode_training(answer.clone()) {
+                let (design, seed, _, _) = self.job(k);
+                self.progress.job_done(&design.label, seed, &run);
+            }
+        };
+        let answers = run_batch(w.executor.as_ref(), &jobs, self.cfg.workers, &done);
+        let results: Vec<Option<Result<SeedRun>>> = answers
+            .into_iter()
+            .enumerate()
+            .map(|(k, a)| {
+                let (design, seed, _, _) = self.job(k);
+                Some(decode_training(a).and_then(|r| {
+                    r.map_err(|message| LabError::Design {
+                        design: design.label.clone(),
+                        message: format!("seed {seed}: {message}"),
+                    })
+                }))
+            })
+            .collect();
+        let failed = results.iter().any(|r| matches!(r, Some(Err(_))));
+        Ok((results, failed))
+    }
+}
+
+/// A worker's answer to a training job.
+fn decode_training(answer: std::result::Result<String, String>) -> Result<TrainAnswer> {
+    let text = answer.map_err(|e| LabError::Config(format!("training job: {e}")))?;
+    serde_json::from_str(&text)
+        .map_err(|e| LabError::Config(format!("training worker answer is not valid: {e}")))
 }
 
 fn summarize(design: DesignSpec, runs: Vec<SeedRun>) -> DesignResult {

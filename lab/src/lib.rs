@@ -15,6 +15,9 @@ pub mod experiment;
 pub mod final_eval;
 
 pub use error::{LabError, Result};
-pub use experiment::{ExperimentConfig, run_experiment};
-pub use final_eval::{FinalProgress, Training, evaluate_designs, run_final};
+pub use experiment::{ExperimentConfig, run_experiment, run_experiment_on};
+pub use final_eval::{
+    FinalProgress, Runner, TrainWorkers, Training, evaluate_designs, evaluate_designs_on,
+    run_final, run_final_on,
+};
 pub use report::finals::{FinalConfig, FinalReport};

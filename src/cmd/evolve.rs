@@ -87,6 +87,9 @@ pub struct EvolveArgs {
     /// Evaluate in this process instead of killable worker processes.
     #[arg(long)]
     pub in_process: bool,
+    /// Where worker processes run.
+    #[command(flatten)]
+    pub executor: super::executor_args::ExecutorArgs,
     /// The llm operator's server, model and prompts.
     #[command(flatten)]
     pub llm: super::llm_args::LlmArgs,
@@ -202,6 +205,7 @@ fn config_from_args(args: &EvolveArgs) -> anyhow::Result<EvolutionConfig> {
         c.evaluation.subprocess = false;
     }
     args.llm.apply(&mut c.llm);
+    args.executor.apply(&mut c.evaluation);
     c.validate()?;
     Ok(c)
 }
@@ -250,14 +254,19 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     };
     let bar = Bar::new(args.quiet);
     let source_root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    let mut engine = if let Some(dir) = &args.resume {
+    let (mut engine, executor) = if let Some(dir) = &args.resume {
+        for c in evolution::resume::apply_to_run(dir, &args.executor.requests())? {
+            eprintln!("resume: {} {} (was {})", c.path, c.to, c.from);
+        }
         let (_, stored, _) = evolution::rundir::RunDir::open(dir)
             .with_context(|| format!("opening {}", dir.display()))?;
-        let mut parts = setup::components(&stored, setup::evaluator(&stored, worker_for(dir))?)?;
+        let executor = setup::executor(&stored.evaluation, dir)?;
+        let evaluator = setup::evaluator_with(&stored, worker_for(dir), executor.clone())?;
+        let mut parts = setup::components(&stored, evaluator)?;
         if stored.operator == OperatorKind::Llm {
             evolution::llm_operators::install(&stored, dir, &mut parts)?;
         }
-        Engine::resume(dir, args.generations, parts)?
+        (Engine::resume(dir, args.generations, parts)?, executor)
     } else {
         let config = config_from_args(&args)?;
         let out = args.out.clone().unwrap_or_else(|| {
@@ -266,12 +275,25 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
                 config.task, config.operator, config.seed
             ))
         });
-        let mut parts = setup::components(&config, setup::evaluator(&config, worker_for(&out))?)?;
+        let executor = setup::executor(&config.evaluation, &out)?;
+        let evaluator = setup::evaluator_with(&config, worker_for(&out), executor.clone())?;
+        let mut parts = setup::components(&config, evaluator)?;
         if config.operator == OperatorKind::Llm {
             evolution::llm_operators::install(&config, &out, &mut parts)?;
         }
-        Engine::create(config, &out, parts)?
+        (Engine::create(config, &out, parts)?, executor)
     };
+    // the directory is this run's now: what an earlier engine of it left running goes first
+    let stale = executor
+        .cancel_stale()
+        .map_err(|e| anyhow::anyhow!("cancelling the run's stale jobs: {e}"))?;
+    if !stale.is_empty() {
+        eprintln!(
+            "cancelled {} job(s) an earlier engine of this run left running: {}",
+            stale.len(),
+            stale.join(", ")
+        );
+    }
     let seeds_dir = setup::seeds_dir(engine.config(), Some(source_root));
     let seeds = if engine.initialized() {
         Vec::new()

@@ -10,7 +10,7 @@ use std::process::ExitCode;
 use std::sync::Mutex;
 
 use anyhow::Context;
-use evolution::config::OperatorKind;
+use evolution::config::{ExecutorKind, OperatorKind};
 use evolution::progress::Progress;
 use evolution::{EvolutionConfig, setup};
 use indicatif::{ProgressBar, ProgressStyle};
@@ -89,6 +89,9 @@ pub struct Args {
     /// Parallel evaluations / training jobs (default: one per core).
     #[arg(long)]
     pub workers: Option<usize>,
+    /// Where worker processes run.
+    #[command(flatten)]
+    pub executor: super::executor_args::ExecutorArgs,
     /// No progress bars.
     #[arg(long, short)]
     pub quiet: bool,
@@ -161,6 +164,7 @@ fn base_config(args: &Args) -> anyhow::Result<EvolutionConfig> {
         workers => evaluation.workers,
     );
     args.llm.apply(&mut c.llm);
+    args.executor.apply(&mut c.evaluation);
     c.validate()?;
     Ok(c)
 }
@@ -216,7 +220,13 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
                 cfg_path.display().to_string(),
             ],
         ));
-        let mut parts = setup::components(config, setup::evaluator(config, worker)?)?;
+        let executor = setup::executor(&config.evaluation, dir)?;
+        // the experiment's own directory: jobs of it still running are an earlier engine's
+        executor.cancel_stale().map_err(|e| {
+            evolution::EvolutionError::Config(format!("cancelling stale jobs: {e}"))
+        })?;
+        let evaluator = setup::evaluator_with(config, worker, executor)?;
+        let mut parts = setup::components(config, evaluator)?;
         if config.operator == OperatorKind::Llm {
             evolution::llm_operators::install(config, dir, &mut parts)?;
         }
@@ -245,7 +255,12 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         },
         trainings: FinalBar::new(args.quiet),
     };
-    let results = lab::run_experiment(args.task, &cfg, &out, &seeds_dir, &factory, &bars)?;
+    // the final evaluations' training runs where the evaluations do, unless that is locally
+    let trainer = (cfg.evolution.evaluation.executor != ExecutorKind::Local)
+        .then_some(&cfg.evolution.evaluation);
+    let runner = super::executor_args::train_runner(trainer, &out)?;
+    let results =
+        lab::run_experiment_on(args.task, &cfg, &out, &seeds_dir, &factory, &bars, &runner)?;
     bars.evolution.bar.finish_and_clear();
     bars.trainings.0.finish_and_clear();
     for op in &results.operators {

@@ -49,9 +49,13 @@ pub struct Args {
     /// Deterministic evaluation episodes per final policy.
     #[arg(long, default_value_t = FinalConfig::default().eval_episodes)]
     pub eval_episodes: usize,
-    /// Training jobs at once (default: one per core).
+    /// Training jobs at once (default: one per core; with --executor slurm: all at once).
     #[arg(long, default_value_t = 0)]
     pub workers: usize,
+    /// Train in worker processes run by this executor (local or slurm; default: in this
+    /// process's threads).
+    #[command(flatten)]
+    pub executor: super::executor_args::ExecutorArgs,
     /// No progress bar.
     #[arg(long, short)]
     pub quiet: bool,
@@ -117,6 +121,13 @@ pub fn read_ppo(path: &PathBuf) -> anyhow::Result<rl::PpoConfig> {
     serde_json::from_value(v).with_context(|| format!("{}: bad PpoConfig value", path.display()))
 }
 
+/// Serves one training job on stdin/stdout (`morphogen train-worker`, started by an executor).
+pub fn serve_training() -> anyhow::Result<ExitCode> {
+    lab::final_eval::serve_training(std::io::stdin().lock(), std::io::stdout().lock())
+        .context("training worker")?;
+    Ok(ExitCode::SUCCESS)
+}
+
 /// Runs the subcommand.
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let cfg = FinalConfig {
@@ -137,8 +148,9 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         .out
         .clone()
         .unwrap_or_else(|| evolution::rundir::beside(&args.dir, "final"));
+    let runner = super::executor_args::train_runner(args.executor.evaluation().as_ref(), &out)?;
     let bar = Bar::new(args.quiet);
-    let report = lab::run_final(&args.dir, &cfg, &out, &bar)?;
+    let report = lab::run_final_on(&args.dir, &cfg, &out, &bar, &runner)?;
     bar.0.finish_and_clear();
     println!("{}", report.markdown());
     println!(

@@ -1,5 +1,5 @@
-//! One module per subcommand; each exposes `Args` (clap) and `run`. `llm_args` holds the LLM
-//! flags `evolve` and `experiment` share.
+//! One module per subcommand; each exposes `Args` (clap) and `run`. `llm_args` and
+//! `executor_args` hold the LLM and executor flags `evolve` and `experiment` share.
 
 pub mod bench;
 pub mod canon;
@@ -8,6 +8,7 @@ pub mod crosscheck;
 pub mod diversity;
 pub mod eval;
 pub mod evolve;
+pub mod executor_args;
 pub mod experiment;
 pub mod final_eval;
 pub mod llm_args;
