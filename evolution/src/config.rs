@@ -233,8 +233,22 @@ pub struct EvolutionConfig {
     /// Probability that an offspring comes from crossover rather than mutation, when the pool
     /// has two or more parents (default: 0.25).
     pub crossover_rate: f64,
+    /// Parents of a crossover child (default: 2; the paper's "several parents" is any k ≥ 2,
+    /// capped by the parent pool).
+    pub crossover_parents: usize,
     /// Directory of seed designs (`*.xml`) (default: `assets/seeds/<task>/`).
     pub seeds_dir: Option<PathBuf>,
+    /// Start from the seed designs (default: true). `false` (`--no-seeds`, the paper's
+    /// ablation without initial elite solutions) starts every island from the task's starting
+    /// robot, `assets/robots/<task>.xml`, instead.
+    pub seed_designs: bool,
+    /// Random perturbation of the initial designs' structure: every limb length and radius is
+    /// scaled by its own factor in [1 − f, 1 + f] (default: 0, none; the paper's ablation uses
+    /// 0.1, `--seed-perturbation 0.1`).
+    pub seed_perturbation: f64,
+    /// Guide the operators with the critic's assessment of each parent (default: true).
+    /// `false` (`--no-critic`, the paper's ablation) makes children without guidance.
+    pub critic: bool,
     /// Parent-pool sampling.
     pub sampling: SamplingConfig,
     /// Migration between islands.
@@ -261,7 +275,11 @@ impl Default for EvolutionConfig {
             offspring: 3,
             operator: OperatorKind::Builtin,
             crossover_rate: 0.25,
+            crossover_parents: 2,
             seeds_dir: None,
+            seed_designs: true,
+            seed_perturbation: 0.0,
+            critic: true,
             sampling: SamplingConfig::default(),
             migration: MigrationConfig::default(),
             fitness: FitnessConfig::default(),
@@ -296,6 +314,18 @@ impl EvolutionConfig {
             problems.push(format!(
                 "crossover_rate {} is not in [0, 1]",
                 self.crossover_rate
+            ));
+        }
+        if self.crossover_parents < 2 {
+            problems.push(format!(
+                "crossover_parents {} must be at least 2",
+                self.crossover_parents
+            ));
+        }
+        if !(0.0..1.0).contains(&self.seed_perturbation) {
+            problems.push(format!(
+                "seed_perturbation {} is not in [0, 1)",
+                self.seed_perturbation
             ));
         }
         let s = &self.sampling;

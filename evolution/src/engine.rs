@@ -8,7 +8,7 @@
 
 use std::collections::{BTreeSet, HashMap};
 use std::path::PathBuf;
-use std::sync::Arc;
+use std::sync::{Arc, Mutex, PoisonError, mpsc};
 use std::time::Instant;
 
 use rand::RngExt;
@@ -40,6 +40,18 @@ pub trait ModelSource: Send + Sync {
     fn model(&self, xml: &str) -> Option<Arc<mjcf::Model>>;
 }
 
+/// A service the operators and the critic call (the LLM server). The engine asks it whether
+/// the run must stop, what it spent on each individual, and how long its log is at each
+/// checkpoint (resuming cuts the log back to that length).
+pub trait OperatorService: Send + Sync {
+    /// `Some(reason)` once the run must stop at its last checkpoint (the service gave up).
+    fn stop_reason(&self) -> Option<String>;
+    /// What the service spent on individual `id` (taken once, when the individual is logged).
+    fn take_usage(&self, id: IndividualId) -> Option<llm::TokenTotals>;
+    /// Length in bytes of the service's log.
+    fn log_bytes(&self) -> Option<u64>;
+}
+
 /// The pluggable parts of a run.
 #[derive(Clone)]
 pub struct Components {
@@ -57,6 +69,8 @@ pub struct Components {
     pub distance: Arc<dyn Distance>,
     /// Models for the critic (`None`: the critic sees no model).
     pub models: Option<Arc<dyn ModelSource>>,
+    /// The service behind the operators and critic, if they use one (`None`: nothing to ask).
+    pub service: Option<Arc<dyn OperatorService>>,
 }
 
 /// A seed design as loaded from disk.
@@ -165,11 +179,37 @@ impl Engine {
             .as_ref()
             .is_some_and(|s| s.generation < self.config.generations)
         {
+            self.check_service()?;
             self.step(progress)?;
         }
         self.state
             .as_ref()
             .ok_or_else(|| EvolutionError::Seeds("the run has no seed generation".into()))
+    }
+
+    /// Runs `op` (parallel operator or critic calls) on as many threads as the LLM client may
+    /// have requests in flight (`llm.client.max_concurrency`) with the LLM operator, whatever
+    /// the core count; on rayon's pool (one thread per core) otherwise.
+    fn with_call_threads<R: Send>(&self, op: impl FnOnce() -> R + Send) -> R {
+        if self.config.operator == crate::config::OperatorKind::Llm {
+            let threads = self.config.llm.client.max_concurrency.max(1);
+            if let Ok(pool) = rayon::ThreadPoolBuilder::new().num_threads(threads).build() {
+                return pool.install(op);
+            }
+        }
+        op()
+    }
+
+    /// An error naming the checkpoint once the operators' service asks the run to stop.
+    fn check_service(&self) -> Result<()> {
+        match self.parts.service.as_ref().and_then(|s| s.stop_reason()) {
+            Some(reason) => Err(EvolutionError::Stopped {
+                generation: self.state.as_ref().map_or(0, |s| s.generation),
+                reason,
+                dir: self.dir.root().to_path_buf(),
+            }),
+            None => Ok(()),
+        }
     }
 
     fn eval_request(
@@ -268,6 +308,7 @@ impl Engine {
             best: None,
             individuals_bytes: 0,
             generations_bytes: 0,
+            llm_calls_bytes: None,
         };
         progress.phase("evaluating seed designs");
         progress.generation_started(0, self.config.generations, cands.len());
@@ -276,7 +317,10 @@ impl Engine {
     }
 
     /// Evaluates candidates that passed validation and dedupe (those without a rejection),
-    /// using the cache; fills in scores, policy, stats and critique.
+    /// using the cache; fills in scores, policy, stats and critique. The critic works while
+    /// the evaluations run: each freshly evaluated candidate is critiqued as soon as its
+    /// result is in (an LLM critic's requests overlap the simulations), the cache hits and
+    /// in-batch duplicates after the batch.
     fn evaluate_candidates(
         &self,
         state: &mut RunState,
@@ -305,82 +349,58 @@ impl Engine {
                 )
             })
             .collect();
-        let results =
-            self.parts
-                .evaluator
-                .evaluate_batch(&requests, self.config.evaluation.workers, &|| {
-                    progress.evaluation_done()
-                });
-        state.evaluations += requests.len() as u64;
-        let root = self.dir.root().to_path_buf();
-        let rel = |p: Option<PathBuf>| {
-            p.map(|p| p.strip_prefix(&root).map(|r| r.to_path_buf()).unwrap_or(p))
-        };
-        let mut fresh: HashMap<String, EvalResult> = HashMap::new();
-        for (&i, mut r) in to_run.iter().zip(results) {
-            r.policy = rel(r.policy.take());
-            fresh.insert(cands[i].ind.xml_hash.clone(), r);
-        }
-        for (idx, c) in cands.iter_mut().enumerate() {
-            if c.ind.rejection_reason.is_some() {
-                continue;
-            }
-            let hash = c.ind.xml_hash.clone();
-            let (r, cached) = if let Some(r) = fresh.get(&hash) {
-                (r.clone(), first_of.get(&hash) != Some(&idx))
-            } else if let Some(r) = state.cache.get(&hash) {
-                (r.clone(), true)
-            } else {
-                (EvalResult::failed("no evaluation result"), false)
+        let critics = Critics::new(self);
+        let results = critics.run(|queue| {
+            let on_done = |j: usize, r: &EvalResult| {
+                progress.evaluation_done();
+                if let Some(queue) = queue {
+                    let c = &cands[to_run[j]];
+                    let mut ind = c.ind.clone();
+                    settle(&mut ind, &c.parent_policy, &self.relative(r), false);
+                    queue.push(to_run[j], ind);
+                }
             };
-            let ind = &mut c.ind;
-            ind.cached = cached;
-            ind.stage1 = r.stage1;
-            ind.stage2 = r.stage2;
-            ind.stats = r.stats.clone();
-            ind.timings.stage1 = if cached { 0.0 } else { r.stage1_seconds };
-            ind.timings.stage2 = if cached { 0.0 } else { r.stage2_seconds };
-            match (&r.error, r.fitness) {
-                (None, Some(f)) if f.is_finite() => {
-                    ind.fitness = Some(f);
-                    ind.policy = r.policy.clone().or_else(|| c.parent_policy.clone());
+            let results = self.parts.evaluator.evaluate_batch(
+                &requests,
+                self.config.evaluation.workers,
+                &on_done,
+            );
+            state.evaluations += requests.len() as u64;
+            let mut fresh: HashMap<String, EvalResult> = HashMap::new();
+            for (&i, r) in to_run.iter().zip(results) {
+                fresh.insert(cands[i].ind.xml_hash.clone(), self.relative(&r));
+            }
+            for (idx, c) in cands.iter_mut().enumerate() {
+                if c.ind.rejection_reason.is_some() {
+                    continue;
                 }
-                (err, _) => {
-                    ind.fitness = None;
-                    ind.rejection_reason = Some(
-                        err.clone()
-                            .unwrap_or_else(|| "evaluation gave no finite fitness".into()),
-                    );
+                let hash = c.ind.xml_hash.clone();
+                let (r, cached) = if let Some(r) = fresh.get(&hash) {
+                    (r.clone(), first_of.get(&hash) != Some(&idx))
+                } else if let Some(r) = state.cache.get(&hash) {
+                    (r.clone(), true)
+                } else {
+                    (EvalResult::failed("no evaluation result"), false)
+                };
+                settle(&mut c.ind, &c.parent_policy, &r, cached);
+                // the fresh ones were queued as their evaluations finished
+                if let Some(queue) = queue
+                    && (cached || !fresh.contains_key(&hash))
+                {
+                    queue.push(idx, c.ind.clone());
                 }
             }
-        }
+            fresh
+        });
+        let (fresh, critiques) = results;
         // remember fresh results (successful ones) for later identical designs
         for (hash, r) in fresh {
             if r.error.is_none() && r.fitness.is_some() {
                 state.cache.insert(hash, r);
             }
         }
-        // critique accepted individuals (in parallel: an LLM critic is slow)
-        if let Some(critic) = &self.parts.critic {
-            let task = &self.config.task;
-            let models = self.parts.models.clone();
-            let critiques: Vec<Option<crate::critic::Critique>> = cands
-                .par_iter()
-                .map(|c| {
-                    if !c.ind.accepted() {
-                        return None;
-                    }
-                    let model = models.as_ref().and_then(|m| m.model(&c.ind.xml));
-                    critic.critique(&CritiqueInput {
-                        individual: &c.ind,
-                        model: model.as_deref(),
-                        task,
-                    })
-                })
-                .collect();
-            for (c, k) in cands.iter_mut().zip(critiques) {
-                c.ind.critique = k;
-            }
+        for (idx, k) in critiques {
+            cands[idx].ind.critique = k;
         }
         cands
             .iter_mut()
@@ -389,6 +409,16 @@ impl Engine {
                 c.ind.clone()
             })
             .collect()
+    }
+
+    /// `r` with its policy path relative to the run directory.
+    fn relative(&self, r: &EvalResult) -> EvalResult {
+        let mut r = r.clone();
+        let root = self.dir.root();
+        r.policy = r
+            .policy
+            .map(|p| p.strip_prefix(root).map(|x| x.to_path_buf()).unwrap_or(p));
+        r
     }
 
     /// One generation on every island.
@@ -436,13 +466,16 @@ impl Engine {
                     && pool.len() >= 2
                     && rng.random_bool(cfg.crossover_rate)
                 {
-                    let others: Vec<usize> = pool
+                    let mut others: Vec<usize> = pool
                         .iter()
                         .map(|p| p.0)
                         .filter(|&i| members[i].id != first.id)
                         .collect();
-                    let other = others[rng.random_range(0..others.len())];
-                    parents.push(members[other].clone());
+                    // k - 1 distinct others, drawn without replacement
+                    for _ in 1..cfg.crossover_parents.min(others.len() + 1) {
+                        let other = others.swap_remove(rng.random_range(0..others.len()));
+                        parents.push(members[other].clone());
+                    }
                 }
                 plans.push(Plan {
                     island: island.index,
@@ -455,87 +488,93 @@ impl Engine {
         let base_id = state.next_id;
         state.next_id += plans.len() as u64;
         // 2. make and validate children in parallel (each has its own random stream)
-        let made: Vec<Individual> = plans
-            .par_iter()
-            .enumerate()
-            .map(|(k, plan)| {
-                let mut rng = stream(
-                    cfg.seed,
-                    Purpose::Operator,
-                    &[g as u64, plan.island as u64, plan.slot as u64, 1],
-                );
-                let history = &state.population.islands[plan.island].members;
-                let ctx = OperatorContext {
-                    task: &cfg.task,
-                    bounds: &bounds,
-                    generation: g,
-                    island: plan.island,
-                    history,
-                };
-                let t0 = Instant::now();
-                let first = &plan.parents[0];
-                let guidance = first.critique.clone();
-                let (result, op_name) = if plan.parents.len() >= 2 {
-                    let refs: Vec<&Individual> = plan.parents.iter().collect();
-                    match &self.parts.crossover {
-                        Some(x) => (x.crossover(&refs, &ctx, &mut rng), x.name().to_string()),
-                        None => (
+        let made: Vec<Individual> = self.with_call_threads(|| {
+            plans
+                .par_iter()
+                .enumerate()
+                .map(|(k, plan)| {
+                    let mut rng = stream(
+                        cfg.seed,
+                        Purpose::Operator,
+                        &[g as u64, plan.island as u64, plan.slot as u64, 1],
+                    );
+                    let history = &state.population.islands[plan.island].members;
+                    let ctx = OperatorContext {
+                        task: &cfg.task,
+                        bounds: &bounds,
+                        generation: g,
+                        island: plan.island,
+                        child: base_id + k as u64,
+                        history,
+                    };
+                    let t0 = Instant::now();
+                    let first = &plan.parents[0];
+                    let guidance = first.critique.clone();
+                    let (result, op_name) = if plan.parents.len() >= 2 {
+                        let refs: Vec<&Individual> = plan.parents.iter().collect();
+                        match &self.parts.crossover {
+                            Some(x) => (x.crossover(&refs, &ctx, &mut rng), x.name().to_string()),
+                            None => (
+                                self.parts
+                                    .mutate
+                                    .mutate(first, guidance.as_ref(), &ctx, &mut rng),
+                                self.parts.mutate.name().to_string(),
+                            ),
+                        }
+                    } else {
+                        (
                             self.parts
                                 .mutate
                                 .mutate(first, guidance.as_ref(), &ctx, &mut rng),
                             self.parts.mutate.name().to_string(),
-                        ),
-                    }
-                } else {
-                    (
-                        self.parts
-                            .mutate
-                            .mutate(first, guidance.as_ref(), &ctx, &mut rng),
-                        self.parts.mutate.name().to_string(),
-                    )
-                };
-                let operator_s = t0.elapsed().as_secs_f64();
-                let mut ind = Individual {
-                    guidance: if plan.parents.len() >= 2 {
-                        None
-                    } else {
-                        guidance.map(|c| c.text)
-                    },
-                    timings: Timings {
-                        operator: operator_s,
-                        ..Default::default()
-                    },
-                    ..Individual::new(
-                        base_id + k as u64,
-                        g,
-                        plan.island,
-                        plan.parents.iter().map(|p| p.id).collect(),
-                        op_name.clone(),
-                    )
-                };
-                match result {
-                    Err(e) => ind.rejection_reason = Some(format!("operator failed: {e}")),
-                    Ok(off) => {
-                        ind.operator = format!("{op_name}:{}", off.edit);
-                        ind.change = Some(off.description);
-                        let t1 = Instant::now();
-                        match self.parts.validator.validate(&off.xml) {
-                            Ok(v) => {
-                                ind.xml = v.xml;
-                                ind.xml_hash = v.hash;
-                                ind.tree = v.tree;
+                        )
+                    };
+                    let operator_s = t0.elapsed().as_secs_f64();
+                    let mut ind = Individual {
+                        guidance: if plan.parents.len() >= 2 {
+                            None
+                        } else {
+                            guidance.map(|c| c.text)
+                        },
+                        timings: Timings {
+                            operator: operator_s,
+                            ..Default::default()
+                        },
+                        ..Individual::new(
+                            base_id + k as u64,
+                            g,
+                            plan.island,
+                            plan.parents.iter().map(|p| p.id).collect(),
+                            op_name.clone(),
+                        )
+                    };
+                    match result {
+                        Err(e) => ind.rejection_reason = Some(format!("operator failed: {e}")),
+                        Ok(off) => {
+                            ind.operator = format!("{op_name}:{}", off.edit);
+                            ind.change = Some(off.description);
+                            let t1 = Instant::now();
+                            match self.parts.validator.validate(&off.xml) {
+                                Ok(v) => {
+                                    ind.xml = v.xml;
+                                    ind.xml_hash = v.hash;
+                                    ind.tree = v.tree;
+                                }
+                                Err(reason) => {
+                                    ind.xml = off.xml;
+                                    ind.rejection_reason = Some(format!("invalid: {reason}"));
+                                }
                             }
-                            Err(reason) => {
-                                ind.xml = off.xml;
-                                ind.rejection_reason = Some(format!("invalid: {reason}"));
-                            }
+                            ind.timings.validation = t1.elapsed().as_secs_f64();
                         }
-                        ind.timings.validation = t1.elapsed().as_secs_f64();
                     }
-                }
-                ind
-            })
-            .collect();
+                    ind
+                })
+                .collect()
+        });
+        // the service gave up while the children were made: stop before evaluating them (the
+        // generation is redone on resume)
+        self.check_service()?;
         // 3. dedupe (sequential, in id order): against the island's members and earlier
         //    children on the same island in this generation
         let mut seen: HashMap<(usize, String), IndividualId> = HashMap::new();
@@ -595,6 +634,11 @@ impl Engine {
         progress: &dyn Progress,
     ) -> Result<()> {
         let m = state.population.islands.len();
+        if let Some(service) = &self.parts.service {
+            for ind in &mut individuals {
+                ind.llm = service.take_usage(ind.id);
+            }
+        }
         state.rejected += individuals.iter().filter(|i| !i.accepted()).count() as u64;
         for i in 0..m {
             let mine: Vec<Individual> = individuals
@@ -677,6 +721,7 @@ impl Engine {
             self.dir.write_best(g, best)?;
         }
         state.generation = g;
+        state.llm_calls_bytes = self.parts.service.as_ref().and_then(|s| s.log_bytes());
         self.dir.write_state(&state)?;
         self.collect_policies(&keep);
         progress.generation_done(g, state.best.as_ref().and_then(|b| b.fitness));
@@ -702,5 +747,110 @@ impl Engine {
                 }
             }
         }
+    }
+}
+
+/// Fills in a candidate's scores, stats, timings and policy from its evaluation `r` (policy
+/// relative to the run directory), or its rejection when the evaluation failed.
+fn settle(ind: &mut Individual, parent_policy: &Option<PathBuf>, r: &EvalResult, cached: bool) {
+    ind.cached = cached;
+    ind.stage1 = r.stage1;
+    ind.stage2 = r.stage2;
+    ind.stats = r.stats.clone();
+    ind.timings.stage1 = if cached { 0.0 } else { r.stage1_seconds };
+    ind.timings.stage2 = if cached { 0.0 } else { r.stage2_seconds };
+    match (&r.error, r.fitness) {
+        (None, Some(f)) if f.is_finite() => {
+            ind.fitness = Some(f);
+            ind.policy = r.policy.clone().or_else(|| parent_policy.clone());
+        }
+        (err, _) => {
+            ind.fitness = None;
+            ind.rejection_reason = Some(
+                err.clone()
+                    .unwrap_or_else(|| "evaluation gave no finite fitness".into()),
+            );
+        }
+    }
+}
+
+/// Accepted candidates waiting for their critique (index among the generation's candidates).
+struct CritiqueQueue {
+    tx: Mutex<mpsc::Sender<(usize, Individual)>>,
+}
+
+impl CritiqueQueue {
+    /// Queues `ind` (candidate `idx`) when it was accepted.
+    fn push(&self, idx: usize, ind: Individual) {
+        if ind.accepted() {
+            let tx = self.tx.lock().unwrap_or_else(PoisonError::into_inner);
+            // the receivers live until the queue is dropped
+            let _ = tx.send((idx, ind));
+        }
+    }
+}
+
+/// Critic threads that take candidates from a [`CritiqueQueue`] while the caller works.
+struct Critics<'e> {
+    engine: &'e Engine,
+}
+
+impl<'e> Critics<'e> {
+    fn new(engine: &'e Engine) -> Self {
+        Critics { engine }
+    }
+
+    /// Threads critiquing at once: as many as the LLM client's requests in flight with the
+    /// LLM operator, one per core otherwise.
+    fn threads(&self) -> usize {
+        let c = &self.engine.config;
+        if c.operator == crate::config::OperatorKind::Llm {
+            c.llm.client.max_concurrency.max(1)
+        } else {
+            std::thread::available_parallelism().map_or(1, |n| n.get())
+        }
+    }
+
+    /// Runs `work` with a queue (`None` without a critic) whose candidates are critiqued on
+    /// other threads meanwhile; returns what `work` returned and every critique by candidate
+    /// index, once all are done.
+    fn run<R>(
+        &self,
+        work: impl FnOnce(Option<&CritiqueQueue>) -> R,
+    ) -> (R, Vec<(usize, Option<crate::critic::Critique>)>) {
+        let Some(critic) = &self.engine.parts.critic else {
+            return (work(None), Vec::new());
+        };
+        let models = &self.engine.parts.models;
+        let task = &self.engine.config.task;
+        let (tx, rx) = mpsc::channel::<(usize, Individual)>();
+        let rx = Mutex::new(rx);
+        let out = Mutex::new(Vec::new());
+        let r = std::thread::scope(|s| {
+            for _ in 0..self.threads() {
+                s.spawn(|| {
+                    loop {
+                        let job = rx.lock().unwrap_or_else(PoisonError::into_inner).recv();
+                        let Ok((idx, ind)) = job else { break };
+                        let model = models.as_ref().and_then(|m| m.model(&ind.xml));
+                        let k = critic.critique(&CritiqueInput {
+                            individual: &ind,
+                            model: model.as_deref(),
+                            task,
+                        });
+                        out.lock()
+                            .unwrap_or_else(PoisonError::into_inner)
+                            .push((idx, k));
+                    }
+                });
+            }
+            let queue = CritiqueQueue { tx: Mutex::new(tx) };
+            let r = work(Some(&queue));
+            drop(queue); // closes the channel: the threads finish the queue and stop
+            r
+        });
+        let mut critiques = out.into_inner().unwrap_or_else(PoisonError::into_inner);
+        critiques.sort_by_key(|(idx, _)| *idx);
+        (r, critiques)
     }
 }

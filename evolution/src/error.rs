@@ -45,6 +45,21 @@ pub enum EvolutionError {
         "{0} already holds a run (state.json exists); use --resume to continue it or choose another --out"
     )]
     RunExists(PathBuf),
+    /// A service the operators need gave up during the run (the LLM client after too many
+    /// consecutive setup failures); the run stopped at its last checkpoint.
+    #[error(
+        "{reason}. The run stopped at its checkpoint after generation {generation}; fix the \
+         cause, then continue with `morphogen evolve --resume {}`",
+        .dir.display()
+    )]
+    Stopped {
+        /// Generations completed at the checkpoint.
+        generation: u32,
+        /// Why the service stopped.
+        reason: String,
+        /// The run directory.
+        dir: PathBuf,
+    },
 }
 
 impl EvolutionError {

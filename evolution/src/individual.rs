@@ -74,6 +74,10 @@ pub struct Individual {
     pub timings: Timings,
     /// Total seconds spent on it.
     pub seconds: f64,
+    /// Requests and tokens the LLM spent on it: the calls that made it (or were refused for
+    /// it) and its critique (`None` when no LLM call was made for it).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub llm: Option<llm::TokenTotals>,
 }
 
 impl Individual {
@@ -108,6 +112,7 @@ impl Individual {
             cached: false,
             timings: Timings::default(),
             seconds: 0.0,
+            llm: None,
         }
     }
 

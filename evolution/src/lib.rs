@@ -38,6 +38,7 @@ pub mod rl_evaluator;
 pub mod rng;
 pub mod rundir;
 pub mod sampling;
+pub mod seeds;
 pub mod setup;
 pub mod stats;
 pub mod ted_distance;

@@ -16,9 +16,10 @@ use rand_chacha::ChaCha8Rng;
 
 use crate::config::EvolutionConfig;
 use crate::critic::{Critic, Critique, CritiqueInput};
-use crate::engine::Components;
+use crate::engine::{Components, OperatorService};
 use crate::error::{EvolutionError, Result};
 use crate::individual::Individual;
+use crate::individual::IndividualId;
 use crate::operators::{Crossover, Mutate, Offspring, OperatorContext, OperatorError};
 use crate::validate::Validator;
 
@@ -65,7 +66,7 @@ fn tag(ctx: &OperatorContext<'_>, rng: &mut ChaCha8Rng) -> llm::CallTag {
             "generation {} island {}",
             ctx.generation, ctx.island
         )),
-        individual: None,
+        individual: Some(ctx.child),
         seed: Some(rng.random()),
     }
 }
@@ -229,9 +230,42 @@ impl LlmHandle {
     }
 }
 
+/// The engine's view of the LLM: stop once the client halted, each individual's tokens, the
+/// call log's length for the checkpoint.
+impl OperatorService for LlmHandle {
+    fn stop_reason(&self) -> Option<String> {
+        self.halted().map(|e| e.to_string())
+    }
+
+    fn take_usage(&self, id: IndividualId) -> Option<llm::TokenTotals> {
+        self.client.call_log()?.take_totals_for(id)
+    }
+
+    fn log_bytes(&self) -> Option<u64> {
+        self.client.call_log().map(|l| l.byte_len())
+    }
+}
+
+/// How much of `run_dir/llm_calls.jsonl` belongs to the run's checkpoint: its recorded length
+/// when `run_dir` holds a checkpoint, nothing when it holds none (a new run, or one stopped
+/// before its seed generation was checkpointed), the whole file for a checkpoint from before
+/// the length was recorded.
+fn checkpointed_log_bytes(run_dir: &Path) -> Result<Option<u64>> {
+    if !crate::rundir::is_run_dir(run_dir) {
+        return Ok(Some(0));
+    }
+    let state = crate::rundir::RunDir::existing(run_dir)?.load_state()?;
+    Ok(match state {
+        None => Some(0),
+        Some(s) => s.llm_calls_bytes,
+    })
+}
+
 /// Swaps the LLM operators and critic into `parts` (which must already hold the run's
-/// validator), logging calls to `run_dir/llm_calls.jsonl`; the coding prompts state the
-/// config's design bounds.
+/// validator), logging calls to `run_dir/llm_calls.jsonl` (cut back to the run's checkpoint
+/// when `run_dir` holds one, like the run's other logs); the coding prompts state the
+/// config's design bounds. The handle is also `parts.service`: the engine stops at its last
+/// checkpoint once the client halts, and records each individual's tokens.
 pub fn install(
     config: &EvolutionConfig,
     run_dir: &Path,
@@ -239,7 +273,12 @@ pub fn install(
 ) -> Result<LlmHandle> {
     let err = |e: &dyn std::fmt::Display| EvolutionError::Config(format!("LLM operator: {e}"));
     std::fs::create_dir_all(run_dir).map_err(|e| EvolutionError::io(run_dir, e))?;
-    let log = Arc::new(llm::CallLog::open(run_dir.join("llm_calls.jsonl")).map_err(|e| err(&e))?);
+    let path = run_dir.join("llm_calls.jsonl");
+    let log = match checkpointed_log_bytes(run_dir)? {
+        Some(bytes) => llm::CallLog::open_truncated(path, bytes),
+        None => llm::CallLog::open(path),
+    };
+    let log = Arc::new(log.map_err(|e| err(&e))?);
     let client = Arc::new(
         llm::LlmClient::new(config.llm.client.clone())
             .map_err(|e| err(&e))?
@@ -264,8 +303,12 @@ pub fn install(
     });
     parts.mutate = variation.clone();
     parts.crossover = Some(variation);
-    parts.critic = Some(Arc::new(LlmCritic {
-        op: Arc::clone(&op),
-    }));
-    Ok(LlmHandle { client, op })
+    if config.critic {
+        parts.critic = Some(Arc::new(LlmCritic {
+            op: Arc::clone(&op),
+        }));
+    }
+    let handle = LlmHandle { client, op };
+    parts.service = Some(Arc::new(handle.clone()));
+    Ok(handle)
 }

@@ -5,13 +5,11 @@
 //! model, the number of evaluation workers ([`RESUMABLE`]; an executor's settings join the
 //! list the same way). A requested value for any other setting must equal the stored one,
 //! else the resume is refused with a message naming the flag and both values. Every accepted
-//! change is a [`ConfigChange`], appended to `config_history.jsonl` in the run directory.
+//! change is a [`ConfigChange`]; [`crate::RunDir::record_config_changes`] writes the new
+//! configuration and appends the changes to the run's `config_history.jsonl`.
 //!
 //! Settings are addressed by their dotted path in the configuration's JSON
 //! (`llm.client.base_url`), so the rules need no code per field.
-
-use std::io::Write;
-use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 use serde_json::Value;
@@ -25,9 +23,6 @@ pub const RESUMABLE: &[&str] = &[
     "llm.client.model",
     "evaluation.workers",
 ];
-
-/// File in the run directory that records every change.
-pub const HISTORY_FILE: &str = "config_history.jsonl";
 
 /// One setting a resume asks for.
 #[derive(Debug, Clone, PartialEq)]
@@ -118,46 +113,6 @@ pub fn apply(
     Ok((config, changes))
 }
 
-/// Append `changes` to `dir/config_history.jsonl` (nothing when there are none).
-pub fn record(dir: &Path, changes: &[ConfigChange]) -> Result<()> {
-    if changes.is_empty() {
-        return Ok(());
-    }
-    let path = dir.join(HISTORY_FILE);
-    let mut text = String::new();
-    for c in changes {
-        let line = serde_json::to_string(c)
-            .map_err(|e| EvolutionError::Config(format!("{}: {e}", path.display())))?;
-        text.push_str(&line);
-        text.push('\n');
-    }
-    std::fs::OpenOptions::new()
-        .create(true)
-        .append(true)
-        .open(&path)
-        .and_then(|mut f| f.write_all(text.as_bytes()).and_then(|()| f.sync_all()))
-        .map_err(|e| EvolutionError::io(&path, e))
-}
-
-/// Every change recorded in `dir/config_history.jsonl` (none when the file is missing).
-pub fn history(dir: &Path) -> Result<Vec<ConfigChange>> {
-    let path = dir.join(HISTORY_FILE);
-    let text = match std::fs::read_to_string(&path) {
-        Ok(t) => t,
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(Vec::new()),
-        Err(e) => return Err(EvolutionError::io(&path, e)),
-    };
-    text.lines()
-        .enumerate()
-        .filter(|(_, l)| !l.trim().is_empty())
-        .map(|(i, l)| {
-            serde_json::from_str(l).map_err(|e| {
-                EvolutionError::Config(format!("{}, line {}: {e}", path.display(), i + 1))
-            })
-        })
-        .collect()
-}
-
 /// The stored value at `path`, for messages and tests.
 pub fn value_at(config: &EvolutionConfig, path: &str) -> Option<Value> {
     let json = serde_json::to_value(config).ok()?;
@@ -201,11 +156,12 @@ mod tests {
         assert_eq!(changes[0].generation, 4);
         let dir = std::env::temp_dir().join(format!("morphogen-resume-{}", std::process::id()));
         let _ = std::fs::remove_dir_all(&dir);
-        std::fs::create_dir_all(&dir).unwrap();
-        assert!(history(&dir).unwrap().is_empty());
-        record(&dir, &changes).unwrap();
-        record(&dir, &changes[..1]).unwrap();
-        assert_eq!(history(&dir).unwrap().len(), 4);
+        let run = crate::RunDir::create(&dir, &stored()).unwrap();
+        assert!(run.read_config_history().unwrap().is_empty());
+        run.record_config_changes(&c, &changes).unwrap();
+        run.record_config_changes(&c, &changes[..1]).unwrap();
+        assert_eq!(run.read_config_history().unwrap().len(), 4);
+        assert_eq!(run.read_config().unwrap(), c);
         let _ = std::fs::remove_dir_all(&dir);
     }
 

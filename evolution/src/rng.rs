@@ -29,6 +29,8 @@ pub enum Purpose {
     Migration = 4,
     /// Pretraining the base controller.
     Pretrain = 5,
+    /// The random perturbation of one seed design (`seed_perturbation`).
+    SeedPerturbation = 6,
 }
 
 /// SplitMix64 finaliser: a well-mixed 64-bit hash step (used only to derive stream seeds).

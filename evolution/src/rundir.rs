@@ -5,6 +5,7 @@
 //! DIR/state.json           checkpoint after the last completed generation (atomic rename)
 //! DIR/individuals.jsonl    every candidate, accepted or rejected, one JSON object per line
 //! DIR/generations.csv      per generation and island: best, mean, diversity, counts
+//! DIR/config_history.jsonl every setting a `--resume` changed (crate::resume), one per line
 //! DIR/best.xml             best design so far
 //! DIR/best/gen_NNNN.xml    best design after each generation
 //! DIR/policies/            π0 and the policies of current members (elite policies): each an
@@ -29,6 +30,7 @@ use crate::error::{EvolutionError, Result};
 use crate::evaluate::EvalResult;
 use crate::individual::{Individual, IndividualId};
 use crate::population::Population;
+use crate::resume::ConfigChange;
 
 /// Version of the checkpoint format.
 pub const STATE_VERSION: u32 = 1;
@@ -62,6 +64,10 @@ pub struct RunState {
     pub individuals_bytes: u64,
     /// Length in bytes of `generations.csv` at this checkpoint.
     pub generations_bytes: u64,
+    /// Length in bytes of the operators' call log (`llm_calls.jsonl`) at this checkpoint,
+    /// when the run has one; resuming cuts the log back to it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub llm_calls_bytes: Option<u64>,
 }
 
 /// One row of `generations.csv`.
@@ -236,6 +242,7 @@ impl RunDir {
             individuals: self.read_individuals()?,
             generations: self.read_generations()?,
             state: self.load_state()?,
+            config_history: self.read_config_history()?,
         })
     }
 
@@ -247,6 +254,46 @@ impl RunDir {
             path,
             message: e.to_string(),
         })
+    }
+
+    /// Makes `config` the run's configuration (`config.json`, atomically) and appends
+    /// `changes`, what a resume changed to get it, to `config_history.jsonl` (nothing is
+    /// written when there are no changes).
+    pub fn record_config_changes(
+        &self,
+        config: &EvolutionConfig,
+        changes: &[ConfigChange],
+    ) -> Result<()> {
+        if changes.is_empty() {
+            return Ok(());
+        }
+        let path = self.config_history_path();
+        let mut text = String::new();
+        for c in changes {
+            let line = serde_json::to_string(c)
+                .map_err(|e| EvolutionError::Config(format!("{}: {e}", path.display())))?;
+            text.push_str(&line);
+            text.push('\n');
+        }
+        append(&path, &text)?;
+        let json = serde_json::to_string_pretty(config)
+            .map_err(|e| EvolutionError::Config(e.to_string()))?;
+        write_atomic(&self.root.join("config.json"), json.as_bytes())
+    }
+
+    /// Every change a resume made, from `config_history.jsonl` (none when there is none).
+    pub fn read_config_history(&self) -> Result<Vec<ConfigChange>> {
+        let path = self.config_history_path();
+        match fs::read_to_string(&path) {
+            Ok(text) => parse_jsonl(&path, &text),
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(Vec::new()),
+            Err(e) => Err(EvolutionError::io(&path, e)),
+        }
+    }
+
+    /// `config_history.jsonl`.
+    pub fn config_history_path(&self) -> PathBuf {
+        self.root.join("config_history.jsonl")
     }
 
     /// Reads `generations.csv` (none when the file does not exist yet).
@@ -362,17 +409,22 @@ impl RunDir {
     pub fn read_individuals(&self) -> Result<Vec<Individual>> {
         let p = self.individuals_path();
         let text = fs::read_to_string(&p).map_err(|e| EvolutionError::io(&p, e))?;
-        text.lines()
-            .enumerate()
-            .filter(|(_, l)| !l.trim().is_empty())
-            .map(|(i, l)| {
-                serde_json::from_str(l).map_err(|e| EvolutionError::Corrupt {
-                    path: p.clone(),
-                    message: format!("line {}: {e}", i + 1),
-                })
-            })
-            .collect()
+        parse_jsonl(&p, &text)
     }
+}
+
+/// Parses the non-blank lines of the JSONL file `path` holding `text`; an error names the line.
+fn parse_jsonl<T: serde::de::DeserializeOwned>(path: &Path, text: &str) -> Result<Vec<T>> {
+    text.lines()
+        .enumerate()
+        .filter(|(_, l)| !l.trim().is_empty())
+        .map(|(i, l)| {
+            serde_json::from_str(l).map_err(|e| EvolutionError::Corrupt {
+                path: path.to_path_buf(),
+                message: format!("line {}: {e}", i + 1),
+            })
+        })
+        .collect()
 }
 
 /// Whether `dir` looks like a run directory (has `config.json` and `individuals.jsonl`).
@@ -464,6 +516,8 @@ pub struct RunData {
     pub generations: Vec<GenerationRow>,
     /// The last checkpoint (`None` before the seed generation was checkpointed).
     pub state: Option<RunState>,
+    /// The settings resumes changed, in order (`config` is the result).
+    pub config_history: Vec<ConfigChange>,
 }
 
 impl RunData {

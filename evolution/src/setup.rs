@@ -173,9 +173,14 @@ pub fn components_with(
         }),
         mutate,
         crossover,
-        critic: Some(Arc::new(HeuristicCritic)),
+        critic: if config.critic {
+            Some(Arc::new(HeuristicCritic))
+        } else {
+            None
+        },
         evaluator,
         distance: Arc::new(TedDistance::new()),
         models: Some(Arc::new(ParsedModels::default())),
+        service: None,
     })
 }

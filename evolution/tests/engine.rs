@@ -342,3 +342,125 @@ fn a_checkpointed_run_is_not_overwritten() {
     assert!(err.to_string().contains("--resume"), "{err}");
     let _ = std::fs::remove_dir_all(dir);
 }
+
+#[test]
+fn crossover_takes_crossover_parents_distinct_pool_members() {
+    let dir = temp_dir("k-parents");
+    let mut cfg = config(3, 4);
+    cfg.crossover_rate = 1.0;
+    cfg.crossover_parents = 3;
+    let mut e = Engine::create(
+        cfg,
+        &dir,
+        components(Arc::new(VecEvaluator { panic_on: None })),
+    )
+    .unwrap();
+    e.run(&seeds(), &NoProgress).unwrap();
+    let all = e.dir().read_individuals().unwrap();
+    let children: Vec<&Individual> = all
+        .iter()
+        .filter(|i| i.generation > 0 && !i.migrant)
+        .collect();
+    let mut by_count: HashMap<usize, usize> = HashMap::new();
+    for c in &children {
+        *by_count.entry(c.parents.len()).or_default() += 1;
+        let distinct: std::collections::BTreeSet<u64> = c.parents.iter().copied().collect();
+        assert_eq!(distinct.len(), c.parents.len(), "{c:?}");
+        assert!(c.parents.len() <= 3, "{c:?}");
+    }
+    assert!(by_count.get(&3).copied().unwrap_or(0) > 0, "{by_count:?}");
+    let _ = std::fs::remove_dir_all(dir);
+}
+
+/// Critiques of the designs evaluated so far, shared by [`GatedEvaluator`] and [`NotingCritic`].
+#[derive(Default)]
+struct Critiqued {
+    ids: std::sync::Mutex<std::collections::HashSet<u64>>,
+    changed: std::sync::Condvar,
+}
+
+struct NotingCritic(Arc<Critiqued>);
+impl evolution::critic::Critic for NotingCritic {
+    fn name(&self) -> &str {
+        "noting"
+    }
+    fn critique(
+        &self,
+        input: &evolution::critic::CritiqueInput<'_>,
+    ) -> Option<evolution::critic::Critique> {
+        let k = VecCritic.critique(input);
+        self.0.ids.lock().unwrap().insert(input.individual.id);
+        self.0.changed.notify_all();
+        k
+    }
+}
+
+/// Evaluates one design at a time; before finishing one it waits (up to 20 s) for the
+/// critique of the design evaluated before it, and counts the waits that ran out.
+struct GatedEvaluator {
+    inner: VecEvaluator,
+    critiqued: Arc<Critiqued>,
+    previous: std::sync::Mutex<Option<u64>>,
+    ran_out: std::sync::atomic::AtomicUsize,
+}
+impl evolution::evaluate::Evaluator for GatedEvaluator {
+    fn pretrain(
+        &self,
+        req: &evolution::evaluate::PretrainRequest,
+    ) -> Result<std::path::PathBuf, String> {
+        self.inner.pretrain(req)
+    }
+    fn evaluate(&self, req: &evolution::evaluate::EvalRequest) -> evolution::evaluate::EvalResult {
+        let r = self.inner.evaluate(req);
+        let mut previous = self.previous.lock().unwrap();
+        if let Some(p) = *previous {
+            let ids = self.critiqued.ids.lock().unwrap();
+            let (ids, wait) = self
+                .critiqued
+                .changed
+                .wait_timeout_while(ids, std::time::Duration::from_secs(20), |ids| {
+                    !ids.contains(&p)
+                })
+                .unwrap();
+            drop(ids);
+            if wait.timed_out() {
+                self.ran_out
+                    .fetch_add(1, std::sync::atomic::Ordering::SeqCst);
+            }
+        }
+        *previous = Some(req.id);
+        r
+    }
+}
+
+#[test]
+fn each_design_is_critiqued_while_the_next_ones_are_evaluated() {
+    let dir = temp_dir("overlap");
+    let critiqued = Arc::new(Critiqued::default());
+    let evaluator = Arc::new(GatedEvaluator {
+        inner: VecEvaluator { panic_on: None },
+        critiqued: Arc::clone(&critiqued),
+        previous: std::sync::Mutex::new(None),
+        ran_out: Default::default(),
+    });
+    let mut parts = components(evaluator.clone());
+    parts.critic = Some(Arc::new(NotingCritic(Arc::clone(&critiqued))));
+    let mut cfg = config(4, 2);
+    cfg.evaluation.workers = 1;
+    let mut e = Engine::create(cfg, &dir, parts).unwrap();
+    e.run(&seeds(), &NoProgress).unwrap();
+    let all = e.dir().read_individuals().unwrap();
+    // every evaluation after the first of a batch found its predecessor critiqued already
+    assert_eq!(
+        evaluator.ran_out.load(std::sync::atomic::Ordering::SeqCst),
+        0
+    );
+    let ids = critiqued.ids.lock().unwrap();
+    for ind in &all {
+        assert_eq!(ind.accepted(), ind.critique.is_some(), "{ind:?}");
+        if ind.accepted() && !ind.migrant {
+            assert!(ids.contains(&ind.id), "{ind:?}");
+        }
+    }
+    let _ = std::fs::remove_dir_all(dir);
+}

@@ -113,6 +113,7 @@ fn an_invalid_answer_is_repaired_and_the_child_is_canonical() {
         bounds: &bounds,
         generation: 1,
         island: 0,
+        child: 100,
         history: std::slice::from_ref(&parent),
     };
     let mut rng = stream(1, Purpose::Operator, &[]);
@@ -151,7 +152,13 @@ fn an_invalid_answer_is_repaired_and_the_child_is_canonical() {
         repair.contains("fails validation") && repair.contains("foot_joint"),
         "the repair turn carries the validator's reason: {repair}"
     );
-    assert!(dir.join("llm_calls.jsonl").exists());
+    // Both turns' records name the child the operator was making.
+    let records = llm::CallLog::read_records(&dir.join("llm_calls.jsonl")).unwrap();
+    assert_eq!(records.len(), 2);
+    assert!(
+        records.iter().all(|r| r.individual == Some(100)),
+        "{records:?}"
+    );
     let _ = std::fs::remove_dir_all(dir);
 }
 
@@ -169,6 +176,7 @@ fn a_model_that_never_answers_validly_is_rejected_with_every_reason() {
         bounds: &bounds,
         generation: 1,
         island: 0,
+        child: 100,
         history: &[],
     };
     let mut rng = stream(1, Purpose::Operator, &[]);

@@ -72,6 +72,7 @@ fn builtin_children_are_valid_and_within_bounds() {
             bounds: &bounds,
             generation: 1,
             island: 0,
+            child: 100,
             history: &parents,
         };
         let mut edits: HashMap<String, usize> = HashMap::new();
@@ -115,6 +116,7 @@ fn builtin_follows_the_critique() {
         bounds: &bounds,
         generation: 1,
         island: 0,
+        child: 100,
         history: &[],
     };
     let pm = codec::parse(&parent.xml).unwrap();
@@ -202,6 +204,7 @@ fn blind_children_are_valid_and_follow_nge_mix() {
             bounds: &bounds,
             generation: 1,
             island: 0,
+            child: 100,
             history: &[],
         };
         for (k, p) in parents.iter().enumerate() {
@@ -242,6 +245,7 @@ fn rgs_children_are_fresh_random_designs() {
             bounds: &bounds,
             generation: 1,
             island: 0,
+            child: 100,
             history: &[],
         };
         let mut hashes = std::collections::HashSet::new();

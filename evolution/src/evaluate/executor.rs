@@ -47,22 +47,24 @@ pub trait Executor: Send + Sync + std::fmt::Debug {
 }
 
 /// Runs every job in `jobs`, at most `executor.parallelism(len, workers)` at once; results
-/// in job order. `done` is called after each job (from worker threads). A panic while
+/// in job order. `done` is called with each job's index and result after it ran (from worker
+/// threads). A panic while
 /// running a job becomes that job's failure.
 pub fn run_batch(
     executor: &dyn Executor,
     jobs: &[Job<'_>],
     workers: usize,
-    done: &(dyn Fn() + Sync),
+    done: &(dyn Fn(usize, &Result<String, String>) + Sync),
 ) -> Vec<Result<String, String>> {
     let n = executor.parallelism(jobs.len(), workers).max(1);
     let run = || {
         jobs.par_iter()
             .with_max_len(1)
-            .map(|job| {
+            .enumerate()
+            .map(|(i, job)| {
                 let r = std::panic::catch_unwind(AssertUnwindSafe(|| executor.run(job, n)))
                     .unwrap_or_else(|panic| Err(format!("job panicked: {}", panic_text(&panic))));
-                done();
+                done(i, &r);
                 r
             })
             .collect()

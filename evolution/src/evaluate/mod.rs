@@ -97,15 +97,16 @@ pub trait Evaluator: Send + Sync {
     fn pretrain(&self, req: &PretrainRequest) -> Result<PathBuf, String>;
     /// Evaluates one candidate.
     fn evaluate(&self, req: &EvalRequest) -> EvalResult;
-    /// Evaluates a whole generation, results in request order, calling `done` after each
-    /// evaluation (from any thread). `workers` is `evaluation.workers`: at most this many at
+    /// Evaluates a whole generation, results in request order, calling `done` with the
+    /// request's index and its result after each evaluation (from any thread; the engine
+    /// starts the critique of a candidate there). `workers` is `evaluation.workers`: at most this many at
     /// once, 0 for the evaluator's default. Default: [`pool::evaluate_all`] in this process,
     /// one per core for 0.
     fn evaluate_batch(
         &self,
         requests: &[EvalRequest],
         workers: usize,
-        done: &(dyn Fn() + Sync),
+        done: &(dyn Fn(usize, &EvalResult) + Sync),
     ) -> Vec<EvalResult> {
         let workers = if workers > 0 {
             workers

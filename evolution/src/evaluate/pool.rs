@@ -10,23 +10,24 @@ use super::{EvalRequest, EvalResult, Evaluator};
 
 /// Evaluates every request with at most `workers` at once; results come back in request
 /// order. A panicking evaluation becomes a failed result naming the panic. `done` is called
-/// after each evaluation (from worker threads).
+/// with each request's index and result after its evaluation (from worker threads).
 pub fn evaluate_all<E: Evaluator + ?Sized>(
     evaluator: &E,
     requests: &[EvalRequest],
     workers: usize,
-    done: &(dyn Fn() + Sync),
+    done: &(dyn Fn(usize, &EvalResult) + Sync),
 ) -> Vec<EvalResult> {
     let run = || {
         requests
             .par_iter()
             .with_max_len(1)
-            .map(|req| {
+            .enumerate()
+            .map(|(i, req)| {
                 let r = std::panic::catch_unwind(AssertUnwindSafe(|| evaluator.evaluate(req)))
                     .unwrap_or_else(|panic| {
                         EvalResult::failed(format!("evaluation panicked: {}", panic_text(&panic)))
                     });
-                done();
+                done(i, &r);
                 r
             })
             .collect()

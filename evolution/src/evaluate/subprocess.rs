@@ -110,23 +110,31 @@ impl Evaluator for SubprocessEvaluator {
         &self,
         requests: &[EvalRequest],
         workers: usize,
-        done: &(dyn Fn() + Sync),
+        done: &(dyn Fn(usize, &EvalResult) + Sync),
     ) -> Vec<EvalResult> {
         let jobs: Vec<Result<Job<'_>, String>> =
             requests.iter().map(|r| self.evaluation_job(r)).collect();
-        let runnable: Vec<Job<'_>> = jobs
+        // the request index of each runnable job
+        let (index, runnable): (Vec<usize>, Vec<Job<'_>>) = jobs
             .iter()
-            .filter_map(|j| j.as_ref().ok().cloned())
-            .collect();
-        let mut answers = run_batch(self.executor.as_ref(), &runnable, workers, done).into_iter();
+            .enumerate()
+            .filter_map(|(i, j)| j.as_ref().ok().map(|j| (i, j.clone())))
+            .unzip();
+        let job_done = |k: usize, answer: &Result<String, String>| {
+            done(index[k], &decode_evaluation(answer.clone()));
+        };
+        let mut answers =
+            run_batch(self.executor.as_ref(), &runnable, workers, &job_done).into_iter();
         jobs.into_iter()
-            .map(|j| match j {
+            .enumerate()
+            .map(|(i, j)| match j {
                 Ok(_) => {
                     decode_evaluation(answers.next().unwrap_or_else(|| Err("no answer".into())))
                 }
                 Err(e) => {
-                    done();
-                    EvalResult::failed(e)
+                    let r = EvalResult::failed(e);
+                    done(i, &r);
+                    r
                 }
             })
             .collect()

@@ -22,6 +22,9 @@ pub struct OperatorContext<'a> {
     pub generation: u32,
     /// Island the child lands on.
     pub island: usize,
+    /// Id the child gets (whether it is accepted or rejected), so an operator's own records
+    /// (an LLM call log) can name it.
+    pub child: crate::individual::IndividualId,
     /// The island's current members, best first (the "evolution history" of an LLM prompt).
     pub history: &'a [Individual],
 }

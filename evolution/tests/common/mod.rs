@@ -217,6 +217,7 @@ impl Distance for VecDistance {
 
 pub fn components(evaluator: Arc<dyn Evaluator>) -> Components {
     Components {
+        service: None,
         validator: Arc::new(VecValidator),
         mutate: Arc::new(VecMutate),
         crossover: Some(Arc::new(VecCrossover)),
