@@ -27,9 +27,10 @@ use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-use llm::local_server::{
-    LocalServer, LocalServerConfig, find_smollm2, make_random_gguf, python_from_env,
-};
+mod common;
+
+use common::{in_ci, random_gguf};
+use llm::local_server::{LocalServer, LocalServerConfig, find_smollm2, python_from_env};
 use llm::{ApiKey, CallLog, CallRecord, Outcome};
 use serde_json::{Value, json};
 
@@ -54,10 +55,6 @@ const FAILURE_PREFIXES: &[&str] = &[
     "the task refuses the robot:",
     "unstable",
 ];
-
-fn in_ci() -> bool {
-    std::env::var("CI").is_ok_and(|v| !v.is_empty() && v != "0" && v != "false")
-}
 
 fn python() -> Option<PathBuf> {
     match python_from_env() {
@@ -515,18 +512,7 @@ fn assert_gone(pid: u32) {
 fn evolve_with_a_random_weights_model_rejects_garbage_and_evaluates_grammar_forced_children() {
     let Some(python) = python() else { return };
     let root = scratch("random");
-    let model = match std::env::var_os("MORPHOGEN_RANDOM_GGUF").filter(|v| !v.is_empty()) {
-        Some(p) => PathBuf::from(p),
-        None => {
-            assert!(
-                !in_ci(),
-                "MORPHOGEN_RANDOM_GGUF is unset under CI: eval \"$(bash tests/llm/setup.sh)\""
-            );
-            let p = root.join("random-tiny.gguf");
-            make_random_gguf(&python, &p, 0).unwrap();
-            p
-        }
-    };
+    let model = random_gguf(&python, &root);
     assert!(model.is_file(), "no model at {}", model.display());
     let seeds = root.join("seeds");
     std::fs::create_dir_all(&seeds).unwrap();

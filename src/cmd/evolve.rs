@@ -11,6 +11,7 @@ use std::sync::Mutex;
 use anyhow::Context;
 use evolution::config::OperatorKind;
 use evolution::progress::Progress;
+use evolution::resume::{self, Requested};
 use evolution::{Engine, EvolutionConfig, setup};
 use indicatif::{ProgressBar, ProgressStyle};
 
@@ -54,6 +55,9 @@ pub struct EvolveArgs {
     /// PPO steps to train the base controller π0 on the seeds.
     #[arg(long)]
     pub pretrain_steps: Option<u64>,
+    /// Parents of a crossover child (k ≥ 2; default 2).
+    #[arg(long)]
+    pub crossover_parents: Option<usize>,
     /// Stage-1 threshold as a fraction of the parent's fitness.
     #[arg(long)]
     pub stage1_threshold: Option<f64>,
@@ -75,6 +79,17 @@ pub struct EvolveArgs {
     /// Directory of seed designs (default: assets/seeds/<task>).
     #[arg(long)]
     pub seeds_dir: Option<PathBuf>,
+    /// Ablation: start from the task's starting robot (assets/robots/<task>.xml) instead of
+    /// the seed designs.
+    #[arg(long)]
+    pub no_seeds: bool,
+    /// Ablation: scale every limb length and radius of the initial designs by a random factor
+    /// in [1 - F, 1 + F] (the paper's perturbed seeds: 0.1).
+    #[arg(long, value_name = "F")]
+    pub seed_perturbation: Option<f64>,
+    /// Ablation: no critic; children are made without guidance.
+    #[arg(long)]
+    pub no_critic: bool,
     /// Load π0 from this checkpoint directory instead of training it.
     #[arg(long)]
     pub pi0: Option<PathBuf>,
@@ -191,7 +206,14 @@ fn config_from_args(args: &EvolveArgs) -> anyhow::Result<EvolutionConfig> {
         finetune_steps => fitness.finetune_steps, pretrain_steps => fitness.pretrain_steps,
         stage1_threshold => fitness.stage1_threshold, seed => seed, backend => backend,
         workers => evaluation.workers, eval_timeout => evaluation.timeout_seconds,
+        crossover_parents => crossover_parents, seed_perturbation => seed_perturbation,
     );
+    if args.no_seeds {
+        c.seed_designs = false;
+    }
+    if args.no_critic {
+        c.critic = false;
+    }
     if let Some(d) = &args.seeds_dir {
         c.seeds_dir = Some(d.clone());
     }
@@ -204,6 +226,76 @@ fn config_from_args(args: &EvolveArgs) -> anyhow::Result<EvolutionConfig> {
     args.llm.apply(&mut c.llm);
     c.validate()?;
     Ok(c)
+}
+
+/// The settings the flags of a `--resume` ask for (`--generations` aside: it may always be
+/// raised), as dotted paths into the configuration.
+fn resume_requests(args: &EvolveArgs) -> Vec<Requested> {
+    let mut r = Vec::new();
+    macro_rules! req {
+        ($($flag:ident $name:literal => $path:literal),* $(,)?) => {
+            $(if let Some(v) = &args.$flag { r.push(Requested::new($name, $path, v)); })*
+        };
+    }
+    req!(
+        operator "--operator" => "operator", islands "--islands" => "islands",
+        island_size "--island-size" => "island_size", offspring "--offspring" => "offspring",
+        finetune_steps "--finetune-steps" => "fitness.finetune_steps",
+        pretrain_steps "--pretrain-steps" => "fitness.pretrain_steps",
+        stage1_threshold "--stage1-threshold" => "fitness.stage1_threshold",
+        seed "--seed" => "seed", backend "--backend" => "backend",
+        seeds_dir "--seeds-dir" => "seeds_dir", workers "--workers" => "evaluation.workers",
+        eval_timeout "--eval-timeout" => "evaluation.timeout_seconds",
+        crossover_parents "--crossover-parents" => "crossover_parents",
+        seed_perturbation "--seed-perturbation" => "seed_perturbation",
+    );
+    if args.no_seeds {
+        r.push(Requested::new("--no-seeds", "seed_designs", false));
+    }
+    if args.no_critic {
+        r.push(Requested::new("--no-critic", "critic", false));
+    }
+    if let Some(p) = &args.pi0 {
+        let abs = std::path::absolute(p).unwrap_or_else(|_| p.clone());
+        r.push(Requested::new("--pi0", "fitness.pi0", abs));
+    }
+    if args.in_process {
+        r.push(Requested::new(
+            "--in-process",
+            "evaluation.subprocess",
+            false,
+        ));
+    }
+    r.extend(args.llm.resume_requests());
+    r
+}
+
+/// The configuration a `--resume` continues with: the stored one with the flags' settings
+/// applied (only those `evolution::resume::RESUMABLE` lists may differ; anything else that
+/// differs is refused, naming the flag). The changes are written to the run directory
+/// (`config.json` and `config_history.jsonl`).
+fn resume_config(dir: &Path, args: &EvolveArgs) -> anyhow::Result<EvolutionConfig> {
+    let (run, stored, state) = evolution::rundir::RunDir::open(dir)
+        .with_context(|| format!("opening {}", dir.display()))?;
+    let generation = state.map_or(0, |s| s.generation);
+    let (config, changes) = resume::apply(
+        &stored,
+        &resume_requests(args),
+        resume::RESUMABLE,
+        generation,
+    )?;
+    run.record_config_changes(&config, &changes)?;
+    for c in &changes {
+        eprintln!(
+            "resume: {} changes {} from {} to {} (recorded in {})",
+            c.flag,
+            c.path,
+            c.from,
+            c.to,
+            run.config_history_path().display()
+        );
+    }
+    Ok(config)
 }
 
 /// Serves one worker request (the engine's subprocess evaluator starts us like this).
@@ -250,12 +342,12 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     };
     let bar = Bar::new(args.quiet);
     let source_root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let mut llm = None;
     let mut engine = if let Some(dir) = &args.resume {
-        let (_, stored, _) = evolution::rundir::RunDir::open(dir)
-            .with_context(|| format!("opening {}", dir.display()))?;
+        let stored = resume_config(dir, &args)?;
         let mut parts = setup::components(&stored, setup::evaluator(&stored, worker_for(dir))?)?;
         if stored.operator == OperatorKind::Llm {
-            evolution::llm_operators::install(&stored, dir, &mut parts)?;
+            llm = Some(evolution::llm_operators::install(&stored, dir, &mut parts)?);
         }
         Engine::resume(dir, args.generations, parts)?
     } else {
@@ -268,16 +360,20 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         });
         let mut parts = setup::components(&config, setup::evaluator(&config, worker_for(&out))?)?;
         if config.operator == OperatorKind::Llm {
-            evolution::llm_operators::install(&config, &out, &mut parts)?;
+            llm = Some(evolution::llm_operators::install(
+                &config, &out, &mut parts,
+            )?);
         }
         Engine::create(config, &out, parts)?
     };
-    let seeds_dir = setup::seeds_dir(engine.config(), Some(source_root));
     let seeds = if engine.initialized() {
         Vec::new()
     } else {
-        setup::load_seeds(&seeds_dir)?
+        evolution::seeds::initial_designs(engine.config(), Some(source_root))?
     };
+    if let Some(handle) = &llm {
+        preflight(handle, &engine, &seeds, args.quiet)?;
+    }
     let started = std::time::Instant::now();
     let state = engine.run(&seeds, &bar)?.clone();
     bar.bar.finish_and_clear();
@@ -346,6 +442,38 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         state.generation + 5
     );
     Ok(ExitCode::SUCCESS)
+}
+
+/// Checks the LLM server, key, model and context with the run's largest prompt (a crossover
+/// of its largest design) before any training, so a broken setup stops the run in seconds
+/// with one line naming the cause and the fix.
+fn preflight(
+    handle: &evolution::llm_operators::LlmHandle,
+    engine: &Engine,
+    seeds: &[evolution::SeedDesign],
+    quiet: bool,
+) -> anyhow::Result<()> {
+    let designs: Vec<String> = match engine.state() {
+        Some(state) => state.population.members().map(|m| m.xml.clone()).collect(),
+        None => seeds.iter().map(|s| s.xml.clone()).collect(),
+    };
+    let parents = engine.config().crossover_parents;
+    let ok = handle
+        .preflight(&designs, parents)
+        .map_err(|e| anyhow::anyhow!("LLM pre-flight: {e}"))?;
+    if !quiet {
+        let c = handle.client.config();
+        eprintln!(
+            "LLM pre-flight: model {:?} at {} answers (context {}, largest prompt {} tokens) in {:.1} s",
+            c.model,
+            c.base_url,
+            ok.context
+                .map_or("not listed".to_string(), |n| format!("{n} tokens")),
+            ok.prompt_tokens.map_or("?".to_string(), |n| n.to_string()),
+            ok.seconds
+        );
+    }
+    Ok(())
 }
 
 /// Runs the best design's policy in MuJoCo and in our simulator (the run's task, backend and

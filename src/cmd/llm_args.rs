@@ -3,6 +3,7 @@
 use std::path::PathBuf;
 
 use evolution::config::LlmSettings;
+use evolution::resume::Requested;
 
 /// Where the llm operator's model is served and which prompts it gets.
 #[derive(clap::Args)]
@@ -30,5 +31,20 @@ impl LlmArgs {
         if self.prompts.is_some() {
             llm.prompts = self.prompts.clone();
         }
+    }
+
+    /// The settings these flags ask a `--resume` for.
+    pub fn resume_requests(&self) -> Vec<Requested> {
+        let mut r = Vec::new();
+        if let Some(url) = &self.llm_url {
+            r.push(Requested::new("--llm-url", "llm.client.base_url", url));
+        }
+        if let Some(model) = &self.model {
+            r.push(Requested::new("--model", "llm.client.model", model));
+        }
+        if let Some(p) = &self.prompts {
+            r.push(Requested::new("--prompts", "llm.prompts", p));
+        }
+        r
     }
 }
