@@ -28,7 +28,10 @@ use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-use llm::local_server::{LocalServer, LocalServerConfig, make_random_gguf};
+mod common;
+
+use common::random_gguf;
+use llm::local_server::{LocalServer, LocalServerConfig};
 use llm::{ApiKey, CallLog, CallRecord, Outcome};
 use serde_json::{Value, json};
 
@@ -506,18 +509,7 @@ fn evolve_with_a_random_weights_model_rejects_garbage_and_evaluates_grammar_forc
         return;
     };
     let root = scratch("random");
-    let model = match std::env::var_os("MORPHOGEN_RANDOM_GGUF").filter(|v| !v.is_empty()) {
-        Some(p) => PathBuf::from(p),
-        None => {
-            assert!(
-                !testkit::in_ci(),
-                "MORPHOGEN_RANDOM_GGUF is unset under CI: eval \"$(bash tests/llm/setup.sh)\""
-            );
-            let p = root.join("random-tiny.gguf");
-            make_random_gguf(&python, &p, 0).unwrap();
-            p
-        }
-    };
+    let model = random_gguf(&python, &root);
     assert!(model.is_file(), "no model at {}", model.display());
     let seeds = root.join("seeds");
     std::fs::create_dir_all(&seeds).unwrap();

@@ -8,7 +8,7 @@
 
 use std::collections::{BTreeSet, HashMap};
 use std::path::PathBuf;
-use std::sync::Arc;
+use std::sync::{Arc, Mutex, PoisonError, mpsc};
 use std::time::Instant;
 
 use rand::RngExt;
@@ -40,6 +40,18 @@ pub trait ModelSource: Send + Sync {
     fn model(&self, xml: &str) -> Option<Arc<mjcf::Model>>;
 }
 
+/// A service the operators and the critic call (the LLM server). The engine asks it whether
+/// the run must stop, what it spent on each individual, and how long its log is at each
+/// checkpoint (resuming cuts the log back to that length).
+pub trait OperatorService: Send + Sync {
+    /// `Some(reason)` once the run must stop at its last checkpoint (the service gave up).
+    fn stop_reason(&self) -> Option<String>;
+    /// What the service spent on individual `id` (taken once, when the individual is logged).
+    fn take_usage(&self, id: IndividualId) -> Option<llm::TokenTotals>;
+    /// Length in bytes of the service's log.
+    fn log_bytes(&self) -> Option<u64>;
+}
+
 /// The pluggable parts of a run.
 #[derive(Clone)]
 pub struct Components {
@@ -57,6 +69,8 @@ pub struct Components {
     pub distance: Arc<dyn Distance>,
     /// Models for the critic (`None`: the critic sees no model).
     pub models: Option<Arc<dyn ModelSource>>,
+    /// The service behind the operators and critic, if they use one (`None`: nothing to ask).
+    pub service: Option<Arc<dyn OperatorService>>,
 }
 
 /// A seed design as loaded from disk.
@@ -90,7 +104,7 @@ pub struct Engine {
 }
 
 /// One child to make: its island, its slot on the island and its parents (one for a
-/// mutation, two for a crossover).
+/// mutation, `crossover_parents` for a crossover).
 struct Plan {
     island: usize,
     slot: usize,
@@ -100,6 +114,7 @@ struct Plan {
 }
 
 /// A candidate between creation and evaluation.
+#[derive(Clone)]
 struct Candidate {
     ind: Individual,
     /// The policy stage 1 and 2 start from (π0, or the first parent's).
@@ -192,11 +207,37 @@ impl Engine {
             .as_ref()
             .is_some_and(|s| s.generation < self.config.generations)
         {
+            self.check_service()?;
             self.step(progress)?;
         }
         self.state
             .as_ref()
             .ok_or_else(|| EvolutionError::Seeds("the run has no seed generation".into()))
+    }
+
+    /// Runs `op` (parallel operator or critic calls) on as many threads as the LLM client may
+    /// have requests in flight (`llm.client.max_concurrency`) with the LLM operator, whatever
+    /// the core count; on rayon's pool (one thread per core) otherwise.
+    fn with_call_threads<R: Send>(&self, op: impl FnOnce() -> R + Send) -> R {
+        if self.config.operator == crate::config::OperatorKind::Llm {
+            let threads = self.config.llm.client.max_concurrency.max(1);
+            if let Ok(pool) = rayon::ThreadPoolBuilder::new().num_threads(threads).build() {
+                return pool.install(op);
+            }
+        }
+        op()
+    }
+
+    /// An error naming the checkpoint once the operators' service asks the run to stop.
+    fn check_service(&self) -> Result<()> {
+        match self.parts.service.as_ref().and_then(|s| s.stop_reason()) {
+            Some(reason) => Err(EvolutionError::Stopped {
+                generation: self.state.as_ref().map_or(0, |s| s.generation),
+                reason,
+                dir: self.dir.root().to_path_buf(),
+            }),
+            None => Ok(()),
+        }
     }
 
     fn eval_request(
@@ -246,6 +287,7 @@ impl Engine {
             best: None,
             individuals_bytes: 0,
             generations_bytes: 0,
+            llm_calls_bytes: None,
         };
         progress.phase("evaluating seed designs");
         progress.generation_started(0, self.config.generations, cands.len());
@@ -334,7 +376,10 @@ impl Engine {
     }
 
     /// Evaluates candidates that passed validation and dedupe (those without a rejection),
-    /// using the cache; fills in scores, policy, stats and critique.
+    /// using the cache; fills in scores, policy, stats and critique. The critic works while
+    /// the evaluations run: each freshly evaluated candidate is critiqued as soon as its
+    /// result is in (an LLM critic's requests overlap the simulations), the cache hits and
+    /// in-batch duplicates after the batch.
     fn evaluate_candidates(
         &self,
         state: &mut RunState,
@@ -343,28 +388,40 @@ impl Engine {
     ) -> Vec<Individual> {
         let keys: Vec<String> = cands.iter().map(Candidate::cache_key).collect();
         let (to_run, first_of) = Self::fresh_designs(state, cands, &keys);
-        let fresh = self.run_evaluations(state, cands, &keys, &to_run, progress);
-        for (idx, c) in cands.iter_mut().enumerate() {
-            if c.ind.rejection_reason.is_some() {
-                continue;
+        let (fresh, critiques) = Critics::new(self).run(|queue| {
+            let fresh = self.run_evaluations(state, cands, &keys, &to_run, queue, progress);
+            for (idx, c) in cands.iter_mut().enumerate() {
+                if c.ind.rejection_reason.is_some() {
+                    continue;
+                }
+                let key = &keys[idx];
+                let (r, cached) = if let Some(r) = fresh.get(key) {
+                    (r.clone(), first_of.get(key) != Some(&idx))
+                } else if let Some(r) = state.cache.get(key) {
+                    (r.clone(), true)
+                } else {
+                    (EvalResult::failed("no evaluation result"), false)
+                };
+                let queued = !cached && fresh.contains_key(key);
+                apply_result(c, &r, cached);
+                // the fresh ones were queued as their evaluations finished
+                if let Some(queue) = queue
+                    && !queued
+                {
+                    queue.push(idx, c.ind.clone());
+                }
             }
-            let key = &keys[idx];
-            let (r, cached) = if let Some(r) = fresh.get(key) {
-                (r.clone(), first_of.get(key) != Some(&idx))
-            } else if let Some(r) = state.cache.get(key) {
-                (r.clone(), true)
-            } else {
-                (EvalResult::failed("no evaluation result"), false)
-            };
-            apply_result(c, &r, cached);
-        }
+            fresh
+        });
         // remember fresh results (successful ones) for later identical requests
         for (key, r) in fresh {
             if r.error.is_none() && r.fitness.is_some() {
                 state.cache.insert(key, r);
             }
         }
-        self.critique_accepted(cands);
+        for (idx, k) in critiques {
+            cands[idx].ind.critique = k;
+        }
         cands
             .iter_mut()
             .map(|c| {
@@ -397,13 +454,15 @@ impl Engine {
     }
 
     /// Runs the evaluator on `cands[to_run]` in one batch; results by cache key, policy paths
-    /// made relative to the run directory.
+    /// made relative to the run directory. Each accepted candidate goes to `queue` (the critic)
+    /// as soon as its evaluation returns.
     fn run_evaluations(
         &self,
         state: &mut RunState,
         cands: &[Candidate],
         keys: &[String],
         to_run: &[usize],
+        queue: Option<&CritiqueQueue>,
         progress: &dyn Progress,
     ) -> HashMap<String, EvalResult> {
         let requests: Vec<EvalRequest> = to_run
@@ -416,49 +475,35 @@ impl Engine {
                 )
             })
             .collect();
-        let results =
-            self.parts
-                .evaluator
-                .evaluate_batch(&requests, self.config.evaluation.workers, &|| {
-                    progress.evaluation_done()
-                });
-        state.evaluations += requests.len() as u64;
-        let root = self.dir.root().to_path_buf();
-        let rel = |p: Option<PathBuf>| {
-            p.map(|p| p.strip_prefix(&root).map(|r| r.to_path_buf()).unwrap_or(p))
+        let on_done = |j: usize, r: &EvalResult| {
+            progress.evaluation_done();
+            if let Some(queue) = queue {
+                let mut c = cands[to_run[j]].clone();
+                apply_result(&mut c, &self.relative(r), false);
+                queue.push(to_run[j], c.ind);
+            }
         };
+        let results = self.parts.evaluator.evaluate_batch(
+            &requests,
+            self.config.evaluation.workers,
+            &on_done,
+        );
+        state.evaluations += requests.len() as u64;
         let mut fresh: HashMap<String, EvalResult> = HashMap::new();
-        for (&i, mut r) in to_run.iter().zip(results) {
-            r.policy = rel(r.policy.take());
-            fresh.insert(keys[i].clone(), r);
+        for (&i, r) in to_run.iter().zip(results) {
+            fresh.insert(keys[i].clone(), self.relative(&r));
         }
         fresh
     }
 
-    /// Critiques accepted individuals (in parallel: an LLM critic is slow).
-    fn critique_accepted(&self, cands: &mut [Candidate]) {
-        let Some(critic) = &self.parts.critic else {
-            return;
-        };
-        let task = &self.config.task;
-        let models = self.parts.models.clone();
-        let critiques: Vec<Option<crate::critic::Critique>> = cands
-            .par_iter()
-            .map(|c| {
-                if !c.ind.accepted() {
-                    return None;
-                }
-                let model = models.as_ref().and_then(|m| m.model(&c.ind.xml));
-                critic.critique(&CritiqueInput {
-                    individual: &c.ind,
-                    model: model.as_deref(),
-                    task,
-                })
-            })
-            .collect();
-        for (c, k) in cands.iter_mut().zip(critiques) {
-            c.ind.critique = k;
-        }
+    /// `r` with its policy path relative to the run directory.
+    fn relative(&self, r: &EvalResult) -> EvalResult {
+        let mut r = r.clone();
+        let root = self.dir.root();
+        r.policy = r
+            .policy
+            .map(|p| p.strip_prefix(root).map(|x| x.to_path_buf()).unwrap_or(p));
+        r
     }
 
     /// One generation on every island: plan offspring, make and validate them, dedupe,
@@ -475,6 +520,9 @@ impl Engine {
         let base_id = state.next_id;
         state.next_id += plans.len() as u64;
         let made = self.make_children(&state, &plans, g, base_id);
+        // the service gave up while the children were made: stop before evaluating them (the
+        // generation is redone on resume)
+        self.check_service()?;
         let mut cands = dedupe(&state, made, self.config.fitness.start);
         let live = cands
             .iter()
@@ -518,14 +566,17 @@ impl Engine {
                     && pool.len() >= 2
                     && rng.random_bool(cfg.crossover_rate)
                 {
-                    let others: Vec<(usize, Role)> = pool
+                    let mut others: Vec<(usize, Role)> = pool
                         .iter()
                         .copied()
                         .filter(|&(i, _)| members[i].id != first.id)
                         .collect();
-                    let (other, role) = others[rng.random_range(0..others.len())];
-                    parents.push(members[other].clone());
-                    roles.push(role);
+                    // k - 1 distinct others, drawn without replacement
+                    for _ in 1..cfg.crossover_parents.min(others.len() + 1) {
+                        let (other, role) = others.swap_remove(rng.random_range(0..others.len()));
+                        parents.push(members[other].clone());
+                        roles.push(role);
+                    }
                 }
                 plans.push(Plan {
                     island: island.index,
@@ -553,23 +604,26 @@ impl Engine {
             .bounds
             .clone()
             .unwrap_or_else(|| crate::bounds::DesignBounds::for_task(&cfg.task));
-        plans
-            .par_iter()
-            .enumerate()
-            .map(|(k, plan)| {
-                let ctx = OperatorContext {
-                    task: &cfg.task,
-                    bounds: &bounds,
-                    generation: g,
-                    island: plan.island,
-                    history: &state.population.islands[plan.island].members,
-                };
-                self.make_child(plan, &ctx, base_id + k as u64)
-            })
-            .collect()
+        self.with_call_threads(|| {
+            plans
+                .par_iter()
+                .enumerate()
+                .map(|(k, plan)| {
+                    let ctx = OperatorContext {
+                        task: &cfg.task,
+                        bounds: &bounds,
+                        generation: g,
+                        island: plan.island,
+                        child: base_id + k as u64,
+                        history: &state.population.islands[plan.island].members,
+                    };
+                    self.make_child(plan, &ctx, base_id + k as u64)
+                })
+                .collect()
+        })
     }
 
-    /// Applies the plan's operator (crossover for two parents, else mutation guided by the
+    /// Applies the plan's operator (crossover for several parents, else mutation guided by the
     /// first parent's critique) and validates the result.
     fn make_child(&self, plan: &Plan, ctx: &OperatorContext, id: IndividualId) -> Individual {
         let mut rng = stream(
@@ -657,6 +711,11 @@ impl Engine {
         mut individuals: Vec<Individual>,
         progress: &dyn Progress,
     ) -> Result<()> {
+        if let Some(service) = &self.parts.service {
+            for ind in &mut individuals {
+                ind.llm = service.take_usage(ind.id);
+            }
+        }
         state.rejected += individuals.iter().filter(|i| !i.accepted()).count() as u64;
         for (i, island) in state.population.islands.iter_mut().enumerate() {
             island.insert(individuals.iter().filter(|x| x.island == i).cloned());
@@ -686,6 +745,7 @@ impl Engine {
             self.dir.write_best(g, best)?;
         }
         state.generation = g;
+        state.llm_calls_bytes = self.parts.service.as_ref().and_then(|s| s.log_bytes());
         self.dir.write_state(&state)?;
         self.collect_policies(&keep);
         progress.generation_done(g, state.best.as_ref().and_then(|b| b.fitness));
@@ -845,4 +905,85 @@ fn live_policies(state: &mut RunState) -> BTreeSet<PathBuf> {
         }
     }
     keep
+}
+
+/// Accepted candidates waiting for their critique (index among the generation's candidates).
+struct CritiqueQueue {
+    tx: Mutex<mpsc::Sender<(usize, Individual)>>,
+}
+
+impl CritiqueQueue {
+    /// Queues `ind` (candidate `idx`) when it was accepted.
+    fn push(&self, idx: usize, ind: Individual) {
+        if ind.accepted() {
+            let tx = self.tx.lock().unwrap_or_else(PoisonError::into_inner);
+            // the receivers live until the queue is dropped
+            let _ = tx.send((idx, ind));
+        }
+    }
+}
+
+/// Critic threads that take candidates from a [`CritiqueQueue`] while the caller works.
+struct Critics<'e> {
+    engine: &'e Engine,
+}
+
+impl<'e> Critics<'e> {
+    fn new(engine: &'e Engine) -> Self {
+        Critics { engine }
+    }
+
+    /// Threads critiquing at once: as many as the LLM client's requests in flight with the
+    /// LLM operator, one per core otherwise.
+    fn threads(&self) -> usize {
+        let c = &self.engine.config;
+        if c.operator == crate::config::OperatorKind::Llm {
+            c.llm.client.max_concurrency.max(1)
+        } else {
+            std::thread::available_parallelism().map_or(1, |n| n.get())
+        }
+    }
+
+    /// Runs `work` with a queue (`None` without a critic) whose candidates are critiqued on
+    /// other threads meanwhile; returns what `work` returned and every critique by candidate
+    /// index, once all are done.
+    fn run<R>(
+        &self,
+        work: impl FnOnce(Option<&CritiqueQueue>) -> R,
+    ) -> (R, Vec<(usize, Option<crate::critic::Critique>)>) {
+        let Some(critic) = &self.engine.parts.critic else {
+            return (work(None), Vec::new());
+        };
+        let models = &self.engine.parts.models;
+        let task = &self.engine.config.task;
+        let (tx, rx) = mpsc::channel::<(usize, Individual)>();
+        let rx = Mutex::new(rx);
+        let out = Mutex::new(Vec::new());
+        let r = std::thread::scope(|s| {
+            for _ in 0..self.threads() {
+                s.spawn(|| {
+                    loop {
+                        let job = rx.lock().unwrap_or_else(PoisonError::into_inner).recv();
+                        let Ok((idx, ind)) = job else { break };
+                        let model = models.as_ref().and_then(|m| m.model(&ind.xml));
+                        let k = critic.critique(&CritiqueInput {
+                            individual: &ind,
+                            model: model.as_deref(),
+                            task,
+                        });
+                        out.lock()
+                            .unwrap_or_else(PoisonError::into_inner)
+                            .push((idx, k));
+                    }
+                });
+            }
+            let queue = CritiqueQueue { tx: Mutex::new(tx) };
+            let r = work(Some(&queue));
+            drop(queue); // closes the channel: the threads finish the queue and stop
+            r
+        });
+        let mut critiques = out.into_inner().unwrap_or_else(PoisonError::into_inner);
+        critiques.sort_by_key(|(idx, _)| *idx);
+        (r, critiques)
+    }
 }

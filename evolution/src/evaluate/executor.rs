@@ -47,7 +47,7 @@ pub trait Executor: Send + Sync + std::fmt::Debug {
 }
 
 /// Runs every job in `jobs`, at most `executor.parallelism(len, workers)` at once; results
-/// in job order. `done` is called with each job's index and result as it ends (from worker
+/// in job order. `done` is called with each job's index and result after it ran (from worker
 /// threads). A panic while running a job becomes that job's failure.
 pub fn run_batch(
     executor: &dyn Executor,
@@ -60,10 +60,10 @@ pub fn run_batch(
         jobs.par_iter()
             .enumerate()
             .with_max_len(1)
-            .map(|(k, job)| {
+            .map(|(i, job)| {
                 let r = std::panic::catch_unwind(AssertUnwindSafe(|| executor.run(job, n)))
                     .unwrap_or_else(|panic| Err(format!("job panicked: {}", panic_text(&panic))));
-                done(k, &r);
+                done(i, &r);
                 r
             })
             .collect()
