@@ -24,6 +24,7 @@ fn main() -> anyhow::Result<()> {
         bounds: &bounds,
         generation: 1,
         island: 0,
+        child: 0,
         history: &[],
     };
     let set = evolution::variants::design_set(

@@ -26,8 +26,8 @@ use serde_json::{Value, json};
 
 mod common;
 
-use common::{in_ci, random_gguf};
-use llm::local_server::{LocalServer, LocalServerConfig, python_from_env};
+use common::random_gguf;
+use llm::local_server::{LocalServer, LocalServerConfig};
 
 fn scratch(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("morphogen-preflight-{name}-{}", std::process::id()));

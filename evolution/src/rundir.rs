@@ -261,6 +261,8 @@ impl RunDir {
         let text = serde_json::to_string_pretty(config)
             .map_err(|e| EvolutionError::Config(e.to_string()))?;
         write_atomic(&self.root.join("config.json"), text.as_bytes())
+    }
+
     /// Makes `config` the run's configuration (`config.json`, atomically) and appends
     /// `changes`, what a resume changed to get it, to `config_history.jsonl` (nothing is
     /// written when there are no changes).
@@ -281,9 +283,7 @@ impl RunDir {
             text.push('\n');
         }
         append(&path, &text)?;
-        let json = serde_json::to_string_pretty(config)
-            .map_err(|e| EvolutionError::Config(e.to_string()))?;
-        write_atomic(&self.root.join("config.json"), json.as_bytes())
+        self.write_config(config)
     }
 
     /// Every change a resume made, from `config_history.jsonl` (none when there is none).

@@ -202,6 +202,7 @@ pub fn run_calibration(
                 bounds: &bounds,
                 generation: 1,
                 island: 0,
+                child: 0,
                 history: &[],
             };
             design_set(
