@@ -43,19 +43,29 @@ enum Command {
     Evolve(cmd::evolve::Args),
     /// Retrain a run's top designs from scratch over several seeds.
     Final(cmd::final_eval::Args),
+    /// How well the proxy fitness ranks designs compared with training from scratch.
+    Calibrate(Box<cmd::calibrate::Args>),
     /// Compare operators under the same evaluation budget.
     Experiment(Box<cmd::experiment::Args>),
     /// Write plots, morphology pictures and a Markdown report for a run.
     Report(cmd::report::Args),
     /// Write a self-contained HTML viewer for a run, a robot or a trajectory.
     View(cmd::view::Args),
+    /// Internal: serve one training job of a final evaluation on stdin/stdout.
+    #[command(hide = true)]
+    TrainWorker,
 }
 
 fn main() -> ExitCode {
     restore_default_sigpipe();
     let cli = Cli::parse();
     // a worker keeps the default actions (it is killed with its group) and its threads for work
-    if !matches!(&cli.command, Command::Evolve(args) if args.is_worker()) {
+    let worker = match &cli.command {
+        Command::Evolve(args) => args.is_worker(),
+        Command::TrainWorker => true,
+        _ => false,
+    };
+    if !worker {
         stop_workers_on_interrupt();
     }
     let result = match cli.command {
@@ -72,9 +82,11 @@ fn main() -> ExitCode {
         Command::Diversity(args) => cmd::diversity::run(args),
         Command::Evolve(args) => cmd::evolve::run(args),
         Command::Final(args) => cmd::final_eval::run(args),
+        Command::Calibrate(args) => cmd::calibrate::run(*args),
         Command::Experiment(args) => cmd::experiment::run(*args),
         Command::Report(args) => cmd::report::run(args),
         Command::View(args) => cmd::view::run(args),
+        Command::TrainWorker => cmd::final_eval::serve_training(),
     };
     match result {
         Ok(code) => code,

@@ -20,16 +20,18 @@
 //! gone once dropped.
 //!
 //! Needs `MORPHOGEN_PYTHON`, `MORPHOGEN_RANDOM_GGUF` and `MORPHOGEN_SMOLLM2_GGUF`, as printed by
-//! `eval "$(bash tests/llm/setup.sh)"`. Under `CI` a missing one is a failure; elsewhere the
-//! random model is written here and a missing interpreter or SmolLM2 prints `SKIPPED`.
+//! `eval "$(bash tests/llm/setup.sh)"`, found by `testkit`. Under `CI` a missing one is a
+//! failure; elsewhere the random model is written here and a missing interpreter or SmolLM2
+//! prints one `SKIPPED` line.
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-use llm::local_server::{
-    LocalServer, LocalServerConfig, find_smollm2, make_random_gguf, python_from_env,
-};
+mod common;
+
+use common::random_gguf;
+use llm::local_server::{LocalServer, LocalServerConfig};
 use llm::{ApiKey, CallLog, CallRecord, Outcome};
 use serde_json::{Value, json};
 
@@ -54,23 +56,6 @@ const FAILURE_PREFIXES: &[&str] = &[
     "the task refuses the robot:",
     "unstable",
 ];
-
-fn in_ci() -> bool {
-    std::env::var("CI").is_ok_and(|v| !v.is_empty() && v != "0" && v != "false")
-}
-
-fn python() -> Option<PathBuf> {
-    match python_from_env() {
-        Ok(Some(p)) => Some(p),
-        Ok(None) => {
-            eprintln!(
-                "SKIPPED: MORPHOGEN_PYTHON is unset (eval \"$(bash tests/llm/setup.sh)\"; required under CI)"
-            );
-            None
-        }
-        Err(e) => panic!("{e}"),
-    }
-}
 
 fn scratch(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!(
@@ -164,7 +149,14 @@ fn evolve(server: &LocalServer, root: &Path, s: &Setup<'_>) -> Run {
         .arg(server.base_url())
         .args(["--model", s.model, "--generations", "1", "--islands", "1"])
         .args(["--offspring", &s.offspring.to_string()])
-        .args(["--pretrain-steps", "256", "--finetune-steps", "128"])
+        .args([
+            "--proxy",
+            "reuse",
+            "--pretrain-steps",
+            "256",
+            "--finetune-steps",
+            "128",
+        ])
         .args(["--workers", "1", "--eval-timeout", "300"])
         .arg("--seeds-dir")
         .arg(s.seeds)
@@ -513,20 +505,11 @@ fn assert_gone(pid: u32) {
 
 #[test]
 fn evolve_with_a_random_weights_model_rejects_garbage_and_evaluates_grammar_forced_children() {
-    let Some(python) = python() else { return };
-    let root = scratch("random");
-    let model = match std::env::var_os("MORPHOGEN_RANDOM_GGUF").filter(|v| !v.is_empty()) {
-        Some(p) => PathBuf::from(p),
-        None => {
-            assert!(
-                !in_ci(),
-                "MORPHOGEN_RANDOM_GGUF is unset under CI: eval \"$(bash tests/llm/setup.sh)\""
-            );
-            let p = root.join("random-tiny.gguf");
-            make_random_gguf(&python, &p, 0).unwrap();
-            p
-        }
+    let Some(python) = testkit::python_with_llama_cpp() else {
+        return;
     };
+    let root = scratch("random");
+    let model = random_gguf(&python, &root);
     assert!(model.is_file(), "no model at {}", model.display());
     let seeds = root.join("seeds");
     std::fs::create_dir_all(&seeds).unwrap();
@@ -681,13 +664,10 @@ fn evolve_with_a_random_weights_model_rejects_garbage_and_evaluates_grammar_forc
 
 #[test]
 fn evolve_with_smollm2_completes_and_records_every_call() {
-    let Some(python) = python() else { return };
-    let Some(model) = find_smollm2(&python) else {
-        assert!(
-            !in_ci(),
-            "SmolLM2 GGUF not found under CI: set MORPHOGEN_SMOLLM2_GGUF (tests/llm/setup.sh)"
-        );
-        eprintln!("SKIPPED: SmolLM2 GGUF not found (run tests/llm/setup.sh)");
+    let Some(python) = testkit::python_with_llama_cpp() else {
+        return;
+    };
+    let Some(model) = testkit::smollm2_gguf(&python) else {
         return;
     };
     let root = scratch("smollm2");

@@ -40,6 +40,10 @@ pub struct Individual {
     /// Parent ids (empty for seeds; one for a mutation or a migrant copy; several for a
     /// crossover).
     pub parents: Vec<IndividualId>,
+    /// Why each parent was in the parent pool (elite, diverse, random), in `parents` order
+    /// (empty for seeds and migrants).
+    #[serde(default)]
+    pub parent_roles: Vec<crate::sampling::Role>,
     /// What made it: `seed`, `migration`, or `<operator>:<edit>` (e.g. `builtin:scale_length`).
     pub operator: String,
     /// Canonical XML (the genotype), or the raw text when it did not parse.
@@ -74,6 +78,10 @@ pub struct Individual {
     pub timings: Timings,
     /// Total seconds spent on it.
     pub seconds: f64,
+    /// Requests and tokens the LLM spent on it: the calls that made it (or were refused for
+    /// it) and its critique (`None` when no LLM call was made for it).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub llm: Option<llm::TokenTotals>,
 }
 
 impl Individual {
@@ -91,6 +99,7 @@ impl Individual {
             generation,
             island,
             parents,
+            parent_roles: Vec::new(),
             operator: operator.into(),
             xml: String::new(),
             xml_hash: String::new(),
@@ -108,6 +117,7 @@ impl Individual {
             cached: false,
             timings: Timings::default(),
             seconds: 0.0,
+            llm: None,
         }
     }
 

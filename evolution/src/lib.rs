@@ -38,10 +38,12 @@ pub mod rl_evaluator;
 pub mod rng;
 pub mod rundir;
 pub mod sampling;
+pub mod seeds;
 pub mod setup;
 pub mod stats;
 pub mod ted_distance;
 pub mod validate;
+pub mod variants;
 
 pub use config::{EvolutionConfig, OperatorKind};
 pub use engine::{Components, Distance, Engine, ModelSource, SeedDesign};

@@ -8,7 +8,7 @@
 mod common;
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Stdio};
+use std::process::Command;
 use std::sync::{Arc, Mutex, MutexGuard};
 use std::time::{Duration, Instant};
 
@@ -26,23 +26,7 @@ fn serial() -> MutexGuard<'static, ()> {
 
 /// Whether a Slurm cluster answers; a SKIPPED line (or, under CI, a failure) when not.
 fn slurm() -> bool {
-    let up = std::env::var_os("MORPHOGEN_SLURM").is_some()
-        && Command::new("sinfo")
-            .arg("-h")
-            .stdout(Stdio::null())
-            .stderr(Stdio::null())
-            .status()
-            .is_ok_and(|s| s.success());
-    if up {
-        return true;
-    }
-    if std::env::var_os("CI").is_some() {
-        panic!("Slurm is required in CI: eval \"$(bash tests/slurm/setup.sh)\"");
-    }
-    eprintln!(
-        "SKIPPED: no Slurm cluster (eval \"$(bash tests/slurm/setup.sh)\" starts one); this test fails in CI"
-    );
-    false
+    testkit::slurm().is_some()
 }
 
 fn run_dir(name: &str) -> PathBuf {

@@ -1,7 +1,8 @@
 //! Both backends against every MuJoCo reference rollout in `tests/data/reference/` through the
 //! backend-neutral cross-check (`physics::crosscheck`, `morphogen crosscheck --backend B`), with
 //! its per-backend tolerance table (`physics::crosscheck::TOLERANCES`; rapier's misses and their
-//! causes: `docs/fidelity.md`). Filter by backend: `--test crosscheck_references articulated`.
+//! causes: `docs/fidelity.md`). `r_double_pendulum_passive` has passive hinges (one motor for
+//! three joints). Filter by backend: `--test crosscheck_references articulated`.
 
 use std::path::PathBuf;
 
@@ -65,4 +66,5 @@ references!(
     o_box_box,
     p_cylinder_pairs,
     q_ellipsoid_pairs,
+    r_double_pendulum_passive,
 );

@@ -13,26 +13,9 @@ use std::process::Command;
 
 use serde_json::Value;
 
-fn in_ci() -> bool {
-    std::env::var("CI").is_ok_and(|v| !v.is_empty() && v != "0" && v != "false")
-}
-
-/// The interpreter with `mujoco==4.0.1`, or `None` after printing SKIPPED (outside CI).
+/// The interpreter with `mujoco==4.0.1`, or `None` after the SKIPPED line (a failure under CI).
 fn python() -> Option<PathBuf> {
-    match std::env::var_os("MORPHOGEN_PYTHON").filter(|v| !v.is_empty()) {
-        Some(p) => Some(PathBuf::from(p)),
-        None if in_ci() => panic!(
-            "MORPHOGEN_PYTHON is unset under CI: point it at a Python with mujoco==4.0.1 \
-             (pip install -r .ci/requirements.txt)"
-        ),
-        None => {
-            eprintln!(
-                "SKIPPED: regenerating the MuJoCo references (set MORPHOGEN_PYTHON to a Python \
-                 with mujoco==4.0.1; required under CI)"
-            );
-            None
-        }
-    }
+    testkit::python_with_mujoco()
 }
 
 fn repo() -> PathBuf {

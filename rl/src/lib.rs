@@ -19,6 +19,7 @@ pub mod linalg;
 pub mod loss;
 pub mod metrics;
 pub mod mujoco;
+pub mod multi;
 pub mod nets;
 pub mod normalizer;
 pub mod policy;

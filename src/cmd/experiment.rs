@@ -10,7 +10,7 @@ use std::process::ExitCode;
 use std::sync::Mutex;
 
 use anyhow::Context;
-use evolution::config::OperatorKind;
+use evolution::config::{ExecutorKind, OperatorKind};
 use evolution::progress::Progress;
 use evolution::{EvolutionConfig, setup};
 use indicatif::{ProgressBar, ProgressStyle};
@@ -50,7 +50,11 @@ pub struct Args {
     /// Offspring per island per generation.
     #[arg(long)]
     pub offspring: Option<usize>,
-    /// PPO steps of stage-2 fine-tuning per child.
+    /// Proxy fitness: reuse (π0 + fine-tuning, the paper's) or scratch (a fresh MLP per
+    /// candidate).
+    #[arg(long)]
+    pub proxy: Option<evolution::config::ProxyKind>,
+    /// PPO steps of stage 2 per candidate (fine-tuning π0, or training a fresh MLP).
     #[arg(long)]
     pub finetune_steps: Option<u64>,
     /// PPO steps to train π0 on the seed designs.
@@ -89,6 +93,9 @@ pub struct Args {
     /// Parallel evaluations / training jobs (default: one per core).
     #[arg(long)]
     pub workers: Option<usize>,
+    /// Where worker processes run.
+    #[command(flatten)]
+    pub executor: super::executor_args::ExecutorArgs,
     /// No progress bars.
     #[arg(long, short)]
     pub quiet: bool,
@@ -157,10 +164,11 @@ fn base_config(args: &Args) -> anyhow::Result<EvolutionConfig> {
     }
     set!(
         islands => islands, island_size => island_size, offspring => offspring,
-        finetune_steps => fitness.finetune_steps, pretrain_steps => fitness.pretrain_steps,
-        workers => evaluation.workers,
+        proxy => fitness.proxy, finetune_steps => fitness.finetune_steps,
+        pretrain_steps => fitness.pretrain_steps, workers => evaluation.workers,
     );
     args.llm.apply(&mut c.llm);
+    args.executor.apply(&mut c.evaluation);
     c.validate()?;
     Ok(c)
 }
@@ -216,7 +224,13 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
                 cfg_path.display().to_string(),
             ],
         ));
-        let mut parts = setup::components(config, setup::evaluator(config, worker)?)?;
+        let executor = setup::executor(&config.evaluation, dir)?;
+        // the experiment's own directory: jobs of it still running are an earlier engine's
+        executor.cancel_stale().map_err(|e| {
+            evolution::EvolutionError::Config(format!("cancelling stale jobs: {e}"))
+        })?;
+        let evaluator = setup::evaluator_with(config, worker, executor)?;
+        let mut parts = setup::components(config, evaluator)?;
         if config.operator == OperatorKind::Llm {
             evolution::llm_operators::install(config, dir, &mut parts)?;
         }
@@ -245,7 +259,12 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         },
         trainings: FinalBar::new(args.quiet),
     };
-    let results = lab::run_experiment(args.task, &cfg, &out, &seeds_dir, &factory, &bars)?;
+    // the final evaluations' training runs where the evaluations do, unless that is locally
+    let trainer = (cfg.evolution.evaluation.executor != ExecutorKind::Local)
+        .then_some(&cfg.evolution.evaluation);
+    let runner = super::executor_args::train_runner(trainer, &out)?;
+    let results =
+        lab::run_experiment_on(args.task, &cfg, &out, &seeds_dir, &factory, &bars, &runner)?;
     bars.evolution.bar.finish_and_clear();
     bars.trainings.0.finish_and_clear();
     for op in &results.operators {

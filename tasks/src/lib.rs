@@ -19,6 +19,7 @@ use std::sync::Arc;
 
 use mjcf::Model;
 
+use observation::{ObsLayout, RootBlock};
 use physics::mujoco::{DriverTask, MujocoDriver, MujocoSim, SharedDriver};
 use physics::{Backend, SimError};
 
@@ -113,6 +114,22 @@ pub fn definition(kind: TaskKind) -> &'static TaskDef {
         TaskKind::Swimmer => &swimmer::DEF,
         TaskKind::Gap => &gap::DEF,
     }
+}
+
+/// [`ObsLayout::std_floor`] of task `kind`'s node features (`node_dim` wide: the gap phase is
+/// included when the task observes it), or `None` when `node_dim` is not one of the task's
+/// layouts.
+pub fn node_std_floor(kind: TaskKind, node_dim: usize) -> Option<Vec<f64>> {
+    let root = match definition(kind).root {
+        RootKind::PlanarXZ => RootBlock::PlanarXZ,
+        RootKind::PlanarXY => RootBlock::PlanarXY,
+        RootKind::Free => RootBlock::Free,
+    };
+    [false, true]
+        .into_iter()
+        .map(|phase| ObsLayout { root, phase })
+        .find(|l| l.node_dim() == node_dim)
+        .map(|l| l.std_floor())
 }
 
 /// Builds task `kind` for the robot in `model` on `backend`. The model is copied into the task's

@@ -74,9 +74,12 @@ pub struct StepInfo {
     /// Control cost subtracted this step (≥ 0).
     pub ctrl_cost: f64,
     /// Euclidean distance of the root body from where the episode started, in the ground
-    /// plane (m) — the paper's fitness.
+    /// plane (m), in any direction (diagnostics; falling and going backwards count).
     pub distance: f64,
-    /// Displacement along +x since the episode started (m).
+    /// Signed displacement of the root body along the task's forward direction
+    /// ([`TaskId::forward`]) since the episode started (m). This is the score everywhere —
+    /// proxy fitness, final evaluation, reports and viewer: falling forward earns at most a
+    /// body length, going backwards is negative.
     pub forward_displacement: f64,
     /// Control steps survived so far in this episode.
     pub steps: usize,

@@ -15,7 +15,16 @@ use std::path::PathBuf;
 
 use tasks::TaskId;
 
+use crate::config::ProxyKind;
 use crate::stats::RolloutStats;
+
+fn default_proxy() -> ProxyKind {
+    ProxyKind::Reuse
+}
+
+fn default_stage1_episodes() -> usize {
+    2
+}
 
 /// One evaluation of one candidate.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -26,7 +35,11 @@ pub struct EvalRequest {
     pub task: TaskId,
     /// The design (canonical XML).
     pub xml: String,
-    /// The policy stage 1 runs zero-shot and stage 2 fine-tunes (the parent's, or π0).
+    /// How the fitness is computed (reuse: stage 1 and 2 from `parent_policy`; scratch: a
+    /// fresh MLP).
+    #[serde(default = "default_proxy")]
+    pub proxy: ProxyKind,
+    /// The policy stage 1 runs zero-shot and stage 2 fine-tunes (π0, or the parent's).
     pub parent_policy: Option<PathBuf>,
     /// The parent's fitness, for the stage-1 threshold (`None`: no screening, as for seeds).
     pub parent_fitness: Option<f64>,
@@ -34,8 +47,11 @@ pub struct EvalRequest {
     pub stage1_threshold: f64,
     /// Fine-tuning steps of stage 2.
     pub finetune_steps: u64,
-    /// Evaluation episodes per score (each as long as the evaluator's task's horizon).
+    /// Evaluation episodes of the stage-2 score (each as long as the evaluator's task's horizon).
     pub episodes: usize,
+    /// Evaluation episodes of the stage-1 score.
+    #[serde(default = "default_stage1_episodes")]
+    pub stage1_episodes: usize,
     /// Where to write the fine-tuned policy.
     pub policy_out: PathBuf,
     /// Seed of all randomness in this evaluation.
@@ -97,15 +113,16 @@ pub trait Evaluator: Send + Sync {
     fn pretrain(&self, req: &PretrainRequest) -> Result<PathBuf, String>;
     /// Evaluates one candidate.
     fn evaluate(&self, req: &EvalRequest) -> EvalResult;
-    /// Evaluates a whole generation, results in request order, calling `done` after each
-    /// evaluation (from any thread). `workers` is `evaluation.workers`: at most this many at
+    /// Evaluates a whole generation, results in request order, calling `done` with the
+    /// request's index and its result after each evaluation (from any thread; the engine
+    /// starts the critique of a candidate there). `workers` is `evaluation.workers`: at most this many at
     /// once, 0 for the evaluator's default. Default: [`pool::evaluate_all`] in this process,
     /// one per core for 0.
     fn evaluate_batch(
         &self,
         requests: &[EvalRequest],
         workers: usize,
-        done: &(dyn Fn() + Sync),
+        done: &(dyn Fn(usize, &EvalResult) + Sync),
     ) -> Vec<EvalResult> {
         let workers = if workers > 0 {
             workers
@@ -117,10 +134,11 @@ pub trait Evaluator: Send + Sync {
 }
 
 /// The two-stage rule shared by evaluators (§4.2): whether a child with stage-1 score
-/// `stage1` goes on to stage 2.
+/// `stage1` goes on to stage 2. A parent that made no forward progress (fitness ≤ 0) sets no
+/// bar: a fraction of a negative score would screen out children that do better than it.
 pub fn passes_stage1(stage1: f64, parent_fitness: Option<f64>, threshold: f64) -> bool {
     match parent_fitness {
-        None => true,
-        Some(p) => stage1 >= threshold * p,
+        Some(p) if p > 0.0 => stage1 >= threshold * p,
+        _ => true,
     }
 }

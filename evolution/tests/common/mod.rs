@@ -217,6 +217,7 @@ impl Distance for VecDistance {
 
 pub fn components(evaluator: Arc<dyn Evaluator>) -> Components {
     Components {
+        service: None,
         validator: Arc::new(VecValidator),
         mutate: Arc::new(VecMutate),
         crossover: Some(Arc::new(VecCrossover)),
@@ -254,7 +255,12 @@ pub fn config(seed: u64, generations: u32) -> EvolutionConfig {
         offspring: 3,
         ..Default::default()
     };
+    // the engine's reuse path (π0, stage 1, start policies) with the old small budgets
+    c.fitness.proxy = evolution::config::ProxyKind::Reuse;
+    c.fitness.pretrain_steps = 20_000;
     c.fitness.finetune_steps = 500;
+    c.fitness.episodes = 2;
+    c.fitness.stage1_episodes = 2;
     c.migration.interval = 2;
     c.migration.rate = 0.3;
     c.evaluation.workers = 2;
@@ -273,11 +279,13 @@ pub fn scripted_request(id: u64) -> EvalRequest {
         id,
         task: tasks::TaskKind::Hopper.into(),
         xml: "<mujoco/>".into(),
+        proxy: evolution::config::ProxyKind::Reuse,
         parent_policy: None,
         parent_fitness: None,
         stage1_threshold: 0.3,
         finetune_steps: 10,
         episodes: 1,
+        stage1_episodes: 1,
         policy_out: PathBuf::from("/nonexistent/p"),
         seed: 1,
     }
