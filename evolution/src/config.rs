@@ -191,8 +191,8 @@ pub struct FitnessConfig {
     /// Load π0 from this directory instead of training it (default: none).
     pub pi0: Option<PathBuf>,
     /// PPO environment steps of stage 2 per candidate: fine-tuning the start policy (reuse) or
-    /// training a fresh MLP (scratch) (default: 300 000, the FC budget: about 55 s on one core for
-    /// the hopper; shorter budgets ranked the hopper seed designs against FC).
+    /// training a fresh MLP (scratch) (default: 200 000: about 23 s on one core for the hopper,
+    /// Spearman ρ 0.94 against FC there; 100 000 and fewer ranked the hopper seeds against FC).
     pub finetune_steps: u64,
     /// A child whose stage-1 (zero-shot) score is below this fraction of its parent's
     /// (positive) fitness stops after stage 1 (default: 0.3).
@@ -215,7 +215,7 @@ impl Default for FitnessConfig {
             start: StartPolicy::Pi0,
             pretrain_steps: 400_000,
             pi0: None,
-            finetune_steps: 300_000,
+            finetune_steps: 200_000,
             stage1_threshold: 0.3,
             episodes: 5,
             stage1_episodes: 5,
