@@ -94,13 +94,13 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         .dir()
         .read_individuals()?
         .into_iter()
-        .filter(|i| i.operator.starts_with("long_legs"))
+        .filter(|i| i.origin.operator() == Some("long_legs"))
         .count();
     let best = state.best.as_ref().ok_or("no best individual")?;
     println!(
         "{children} children made by long_legs; best: individual {} ({}), fitness {:.3} m",
         best.id,
-        best.operator,
+        best.origin,
         best.fitness.unwrap_or(f64::NAN)
     );
     println!("run directory: {}", out.display());

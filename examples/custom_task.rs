@@ -251,7 +251,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         all.len(),
         best.fitness.unwrap_or(f64::NAN),
         best.id,
-        best.operator,
+        best.origin,
         seed_best
     );
     println!("run directory: {}", out.display());

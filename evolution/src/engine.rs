@@ -18,7 +18,7 @@ use crate::config::EvolutionConfig;
 use crate::critic::{Critic, CritiqueInput};
 use crate::error::{EvolutionError, Result};
 use crate::evaluate::{EvalRequest, EvalResult, Evaluator, PretrainRequest};
-use crate::individual::{Individual, IndividualId, Timings, best_first};
+use crate::individual::{Individual, IndividualId, Origin, Timings, best_first};
 use crate::migration::migrate_ring;
 use crate::operators::{Crossover, Mutate, OperatorContext};
 use crate::population::Population;
@@ -293,7 +293,7 @@ impl Engine {
                     xml_hash: v.hash.clone(),
                     tree: v.tree.clone(),
                     change: Some(format!("seed design {}", s.name)),
-                    ..Individual::new(k as IndividualId, 0, k % m, vec![], "seed")
+                    ..Individual::new(k as IndividualId, 0, k % m, vec![], Origin::Seed)
                 };
                 Candidate {
                     ind,
@@ -577,13 +577,15 @@ impl Engine {
                 ctx.generation,
                 plan.island,
                 plan.parents.iter().map(|p| p.id).collect(),
-                op_name.clone(),
+                Origin::variation(op_name, None),
             )
         };
         match result {
             Err(e) => ind.rejection_reason = Some(format!("operator failed: {e}")),
             Ok(off) => {
-                ind.operator = format!("{op_name}:{}", off.edit);
+                if let Origin::Variation { edit, .. } = &mut ind.origin {
+                    *edit = Some(off.edit);
+                }
                 ind.change = Some(off.description);
                 self.validate_child(&mut ind, off.xml);
             }
@@ -666,7 +668,7 @@ impl Engine {
             .map(|island| {
                 let mine: Vec<&Individual> = individuals
                     .iter()
-                    .filter(|x| x.island == island.index && x.operator != "migration")
+                    .filter(|x| x.island == island.index && !x.is_migrant_copy())
                     .collect();
                 GenerationRow {
                     generation: g,

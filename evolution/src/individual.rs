@@ -28,6 +28,98 @@ impl Timings {
     }
 }
 
+/// What made an individual.
+///
+/// Its text form (`Display`, `FromStr`, serde) is the `operator` column of run directories:
+/// `seed`, `migration`, `<operator>:<edit>`, or `<operator>` alone when the operator failed
+/// before naming an edit. Operator names `seed` and `migration` are therefore reserved.
+#[derive(Debug, Clone, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum Origin {
+    /// A seed design (generation 0).
+    Seed,
+    /// A migrant's copy on another island (not a new design).
+    Migrant,
+    /// Made by an operator from its parents.
+    Variation {
+        /// The operator's name (`builtin`, `blind`, `rgs`, `llm`, or a custom one).
+        operator: String,
+        /// The edit it made (`scale_length`, `gear+critique`, ...); `None` when it failed.
+        edit: Option<String>,
+    },
+}
+
+impl Origin {
+    /// A variation by `operator` with `edit` (`None`: the operator failed).
+    pub fn variation(operator: impl Into<String>, edit: Option<String>) -> Origin {
+        Origin::Variation {
+            operator: operator.into(),
+            edit,
+        }
+    }
+
+    /// The operator's name for a variation (`None` for seeds and migrants).
+    pub fn operator(&self) -> Option<&str> {
+        match self {
+            Origin::Variation { operator, .. } => Some(operator),
+            _ => None,
+        }
+    }
+}
+
+impl std::fmt::Display for Origin {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Origin::Seed => f.write_str("seed"),
+            Origin::Migrant => f.write_str("migration"),
+            Origin::Variation {
+                operator,
+                edit: Some(edit),
+            } => write!(f, "{operator}:{edit}"),
+            Origin::Variation {
+                operator,
+                edit: None,
+            } => f.write_str(operator),
+        }
+    }
+}
+
+impl std::str::FromStr for Origin {
+    type Err = OriginError;
+
+    fn from_str(s: &str) -> Result<Origin, OriginError> {
+        match s {
+            "" => Err(OriginError(s.to_string())),
+            "seed" => Ok(Origin::Seed),
+            "migration" => Ok(Origin::Migrant),
+            _ => Ok(match s.split_once(':') {
+                Some((op, _)) if op.is_empty() => return Err(OriginError(s.to_string())),
+                Some((op, edit)) => Origin::variation(op, Some(edit.to_string())),
+                None => Origin::variation(s, None),
+            }),
+        }
+    }
+}
+
+/// An `operator` value that names no origin (empty, or an edit without an operator).
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error(
+    "`{0}` is not an origin: expected `seed`, `migration`, `<operator>` or `<operator>:<edit>`"
+)]
+pub struct OriginError(String);
+
+impl serde::Serialize for Origin {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.collect_str(self)
+    }
+}
+
+impl<'de> serde::Deserialize<'de> for Origin {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Origin, D::Error> {
+        let text = String::deserialize(d)?;
+        text.parse().map_err(serde::de::Error::custom)
+    }
+}
+
 /// A candidate design.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Individual {
@@ -40,8 +132,10 @@ pub struct Individual {
     /// Parent ids (empty for seeds; one for a mutation or a migrant copy; several for a
     /// crossover).
     pub parents: Vec<IndividualId>,
-    /// What made it: `seed`, `migration`, or `<operator>:<edit>` (e.g. `builtin:scale_length`).
-    pub operator: String,
+    /// What made it. Stored as the `operator` field of `individuals.jsonl` in its text form
+    /// (`seed`, `migration`, or `<operator>:<edit>`, e.g. `builtin:scale_length`).
+    #[serde(rename = "operator")]
+    pub origin: Origin,
     /// Canonical XML (the genotype), or the raw text when it did not parse.
     pub xml: String,
     /// Hash of the canonical XML (dedupe and cache key); empty when it did not parse.
@@ -84,14 +178,14 @@ impl Individual {
         generation: u32,
         island: usize,
         parents: Vec<IndividualId>,
-        operator: impl Into<String>,
+        origin: Origin,
     ) -> Individual {
         Individual {
             id,
             generation,
             island,
             parents,
-            operator: operator.into(),
+            origin,
             xml: String::new(),
             xml_hash: String::new(),
             tree: String::new(),
@@ -118,12 +212,12 @@ impl Individual {
 
     /// Whether it is a seed design (generation 0, no parents).
     pub fn is_seed(&self) -> bool {
-        self.operator == "seed"
+        self.origin == Origin::Seed
     }
 
     /// Whether it is a migrant's copy on another island (not a new design).
     pub fn is_migrant_copy(&self) -> bool {
-        self.operator == "migration"
+        self.origin == Origin::Migrant
     }
 
     /// Its fitness, or −∞ for a rejected individual (for sorting).
@@ -138,4 +232,46 @@ pub fn best_first(a: &Individual, b: &Individual) -> std::cmp::Ordering {
     b.fitness_or_min()
         .total_cmp(&a.fitness_or_min())
         .then(a.id.cmp(&b.id))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn origin_reads_and_writes_the_operator_column_of_old_runs() {
+        for (text, origin) in [
+            ("seed", Origin::Seed),
+            ("migration", Origin::Migrant),
+            (
+                "builtin:gear+critique",
+                Origin::variation("builtin", Some("gear+critique".into())),
+            ),
+            (
+                "llm:crossover",
+                Origin::variation("llm", Some("crossover".into())),
+            ),
+            ("rgs", Origin::variation("rgs", None)),
+        ] {
+            let parsed: Origin = serde_json::from_str(&format!("\"{text}\"")).unwrap();
+            assert_eq!(parsed, origin, "{text}");
+            assert_eq!(
+                serde_json::to_string(&origin).unwrap(),
+                format!("\"{text}\"")
+            );
+        }
+        for bad in ["", ":edit"] {
+            let err = serde_json::from_str::<Origin>(&format!("\"{bad}\"")).unwrap_err();
+            assert!(err.to_string().contains("is not an origin"), "{err}");
+        }
+    }
+
+    #[test]
+    fn an_individual_keeps_the_operator_field_name() {
+        let ind = Individual::new(1, 2, 0, vec![0], Origin::variation("blind", None));
+        let v = serde_json::to_value(&ind).unwrap();
+        assert_eq!(v["operator"], "blind");
+        let back: Individual = serde_json::from_value(v).unwrap();
+        assert_eq!(back, ind);
+    }
 }

@@ -46,5 +46,5 @@ pub mod validate;
 pub use config::{EvolutionConfig, OperatorKind};
 pub use engine::{Components, Distance, Engine, ModelSource, SeedDesign};
 pub use error::{EvolutionError, Result};
-pub use individual::{Individual, IndividualId};
+pub use individual::{Individual, IndividualId, Origin};
 pub use rundir::{RunData, RunDir};

@@ -50,7 +50,7 @@ fn history(ctx: &OperatorContext<'_>) -> String {
         .map(|i| llm::HistoryEntry {
             generation: i.generation,
             id: i.id.to_string(),
-            operator: i.operator.clone(),
+            operator: i.origin.to_string(),
             parents: i.parents.iter().map(|p| p.to_string()).collect(),
             fitness: i.fitness,
             rejection_reason: i.rejection_reason.clone(),

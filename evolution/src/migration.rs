@@ -2,7 +2,7 @@
 //! `i + 1 (mod m)`. Copies are flagged as migrants and are never sent on again; a copy is not
 //! sent when the target already holds the same design.
 
-use crate::individual::{Individual, IndividualId};
+use crate::individual::{Individual, IndividualId, Origin};
 use crate::population::Population;
 
 /// Copies the migrants of one migration step into their target islands and returns the new
@@ -38,7 +38,7 @@ pub fn migrate_ring(
             copy.parents = vec![src.id];
             copy.island = target;
             copy.generation = generation;
-            copy.operator = "migration".into();
+            copy.origin = Origin::Migrant;
             copy.migrant = true;
             copy.cached = true;
             copy.timings = Default::default();

@@ -111,7 +111,7 @@ mod tests {
         Individual {
             xml_hash: format!("h{id}"),
             fitness: Some(fitness),
-            ..Individual::new(id, 0, 0, vec![], "seed")
+            ..Individual::new(id, 0, 0, vec![], crate::individual::Origin::Seed)
         }
     }
 

@@ -79,7 +79,10 @@ fn migrants_go_round_the_ring_and_never_migrate_again() {
     let dir = temp_dir("migration");
     let (_e, all) = run(5, 6, &dir, 2);
     let by_id: HashMap<u64, &Individual> = all.iter().map(|i| (i.id, i)).collect();
-    let migrants: Vec<&Individual> = all.iter().filter(|i| i.operator == "migration").collect();
+    let migrants: Vec<&Individual> = all
+        .iter()
+        .filter(|i| i.origin == evolution::Origin::Migrant)
+        .collect();
     assert!(
         !migrants.is_empty(),
         "migration every 2 generations must move someone"

@@ -67,7 +67,7 @@ fn hopper() -> (String, Individual) {
         xml_hash: codec::hash(&m),
         tree: codec::structure_tree(&m),
         fitness: Some(1.25),
-        ..Individual::new(3, 0, 0, vec![], "seed")
+        ..Individual::new(3, 0, 0, vec![], evolution::Origin::Seed)
     };
     (xml, ind)
 }

@@ -23,7 +23,7 @@ fn individual(id: u64, xml: &str) -> Individual {
         xml_hash: codec::hash(&m),
         tree: codec::structure_tree(&m),
         fitness: Some(1.0),
-        ..Individual::new(id, 0, 0, vec![], "seed")
+        ..Individual::new(id, 0, 0, vec![], evolution::Origin::Seed)
     }
 }
 

@@ -118,7 +118,7 @@ fn individual(xml: &str, stats: RolloutStats) -> Individual {
         stage2: Some(1.0),
         fitness: Some(1.0),
         stats: Some(stats),
-        ..Individual::new(0, 0, 0, vec![], "seed")
+        ..Individual::new(0, 0, 0, vec![], evolution::Origin::Seed)
     }
 }
 

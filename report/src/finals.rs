@@ -174,7 +174,7 @@ impl DesignSpec {
             origin,
             id: Some(ind.id),
             generation: Some(ind.generation),
-            operator: Some(ind.operator.clone()),
+            operator: Some(ind.origin.to_string()),
             proxy_fitness: ind.fitness,
             hash: ind.xml_hash.clone(),
             xml: ind.xml.clone(),

@@ -91,7 +91,7 @@ fn designs_table(designs: &[(&str, &Individual)]) -> String {
             d.id.to_string(),
             d.generation.to_string(),
             d.island.to_string(),
-            format!("`{}`", d.operator),
+            format!("`{}`", d.origin),
             f3(d.fitness),
             f3(d.stage1),
             f3(d.stage2),
@@ -109,7 +109,7 @@ fn edits_table(run: &RunData) -> String {
         .iter()
         .filter(|i| i.generation > 0 && !i.is_migrant_copy())
     {
-        let e = by.entry(ind.operator.clone()).or_default();
+        let e = by.entry(ind.origin.to_string()).or_default();
         e.0 += 1;
         if ind.accepted() {
             e.1 += 1;
@@ -354,7 +354,7 @@ pub fn write_report(run_dir: &Path, opts: &ReportOptions) -> Result<ReportSummar
                 "{name}: individual {} (gen {}, {}) · proxy fitness {}",
                 d.id,
                 d.generation,
-                d.operator,
+                d.origin,
                 f3(d.fitness)
             ),
             &describe(&model),

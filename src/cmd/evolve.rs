@@ -305,7 +305,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             best.id,
             best.generation,
             best.island,
-            best.operator,
+            best.origin,
             best.fitness.unwrap_or(f64::NAN),
             seed_best
         );

@@ -357,7 +357,7 @@ fn individual_info(ind: &evolution::Individual) -> Vec<(String, String)> {
         ("id".to_string(), ind.id.to_string()),
         ("generation".to_string(), ind.generation.to_string()),
         ("island".to_string(), ind.island.to_string()),
-        ("operator".to_string(), ind.operator.clone()),
+        ("operator".to_string(), ind.origin.to_string()),
         (
             "parents".to_string(),
             ind.parents
@@ -492,7 +492,7 @@ fn run_page(run: &RunData, opts: &ViewerOptions, notes: &mut Vec<String>) -> Res
             "id {} · gen {} · {} · fitness {:.3}",
             ind.id,
             ind.generation,
-            ind.operator,
+            ind.origin,
             ind.fitness.unwrap_or(f64::NAN)
         );
         let mut info = individual_info(ind);
@@ -510,7 +510,7 @@ fn run_page(run: &RunData, opts: &ViewerOptions, notes: &mut Vec<String>) -> Res
             json!({
                 "id": i.id, "gen": i.generation, "island": i.island,
                 "fitness": i.fitness.map(r4),
-                "op": i.operator,
+                "op": i.origin.to_string(),
                 "parents": i.parents.iter().filter(|p| ids.contains(p)).collect::<Vec<_>>(),
                 "change": i.change,
                 "scene": scene_of.get(i.xml_hash.as_str()),
