@@ -145,7 +145,10 @@ impl GaitEvaluator {
 }
 
 impl Evaluator for GaitEvaluator {
-    fn pretrain(&self, req: &PretrainRequest) -> Result<PathBuf, String> {
+    fn pretrain(
+        &self,
+        req: &PretrainRequest,
+    ) -> Result<PathBuf, evolution::evaluate::PretrainError> {
         // π0: a gentle default gait (a real pretraining would search it on the seeds)
         let gait = Gait {
             freq: 1.5,

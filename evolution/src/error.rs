@@ -39,7 +39,7 @@ pub enum EvolutionError {
     Seeds(String),
     /// Training the base controller π0 failed.
     #[error("pretraining the base controller failed: {0}")]
-    Pretrain(String),
+    Pretrain(#[from] crate::evaluate::PretrainError),
     /// The run directory already holds a run and neither resume nor overwrite was asked for.
     #[error(
         "{0} already holds a run (state.json exists); use --resume to continue it or choose another --out"

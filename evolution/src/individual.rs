@@ -92,7 +92,7 @@ impl std::str::FromStr for Origin {
             "seed" => Ok(Origin::Seed),
             "migration" => Ok(Origin::Migrant),
             _ => Ok(match s.split_once(':') {
-                Some((op, _)) if op.is_empty() => return Err(OriginError(s.to_string())),
+                Some(("", _)) => return Err(OriginError(s.to_string())),
                 Some((op, edit)) => Origin::variation(op, Some(edit.to_string())),
                 None => Origin::variation(s, None),
             }),

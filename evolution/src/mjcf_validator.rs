@@ -13,7 +13,7 @@ use crate::bounds::DesignBounds;
 use crate::codec;
 use crate::edits::check_bounds;
 use crate::rng::{Purpose, stream};
-use crate::validate::{Validated, Validator};
+use crate::validate::{Validated, ValidationError, Validator};
 
 /// The MJCF validator.
 pub struct MjcfValidator {
@@ -27,17 +27,16 @@ pub struct MjcfValidator {
 }
 
 impl Validator for MjcfValidator {
-    fn validate(&self, xml: &str) -> Result<Validated, String> {
-        let parsed = codec::parse(xml).map_err(|e| format!("does not parse: {e}"))?;
+    fn validate(&self, xml: &str) -> Result<Validated, ValidationError> {
+        let parsed = codec::parse(xml).map_err(ValidationError::Parse)?;
         let opts = mjcf::ValidateOptions {
             require_motors: true,
             ..Default::default()
         };
-        mjcf::validate(&parsed, &opts).map_err(|e| format!("fails validation: {e}"))?;
-        check_bounds(&parsed, &self.bounds).map_err(|e| format!("out of bounds: {e}"))?;
+        mjcf::validate(&parsed, &opts).map_err(|e| ValidationError::Invalid(e.to_string()))?;
+        check_bounds(&parsed, &self.bounds).map_err(ValidationError::OutOfBounds)?;
         let canonical = codec::write(&parsed);
-        let model =
-            codec::parse(&canonical).map_err(|e| format!("canonical form does not parse: {e}"))?;
+        let model = codec::parse(&canonical).map_err(ValidationError::Canonical)?;
         let hash = codec::hash(&model);
         if self.stability_steps > 0 {
             stability_rollout(
@@ -63,14 +62,14 @@ pub fn stability_rollout(
     model: Arc<mjcf::Model>,
     steps: usize,
     hash: &str,
-) -> Result<(), String> {
+) -> Result<(), ValidationError> {
     let mut task = tasks
         .make(Arc::clone(&model))
-        .map_err(|e| format!("the task refuses the robot: {e}"))?;
+        .map_err(|e| ValidationError::TaskRefuses(e.to_string()))?;
     let seed = u64::from_str_radix(hash.get(..16).unwrap_or("0"), 16).unwrap_or(0);
     let mut rng = stream(seed, Purpose::Evaluation, &[0]);
     task.reset(seed)
-        .map_err(|e| format!("unstable at reset: {e}"))?;
+        .map_err(|e| ValidationError::UnstableAtReset(e.to_string()))?;
     let nu = task.spec().action_dim;
     for k in 0..steps {
         let action: Vec<f32> = if k < steps / 2 {
@@ -80,10 +79,13 @@ pub fn stability_rollout(
         };
         let tr = task
             .step(&action)
-            .map_err(|e| format!("unstable in the stability rollout (step {k}): {e}"))?;
+            .map_err(|e| ValidationError::UnstableAtStep {
+                step: k,
+                reason: e.to_string(),
+            })?;
         if tr.terminated || tr.truncated {
             task.reset(seed.wrapping_add(k as u64))
-                .map_err(|e| format!("unstable at reset: {e}"))?;
+                .map_err(|e| ValidationError::UnstableAtReset(e.to_string()))?;
         }
     }
     Ok(())

@@ -14,7 +14,9 @@ use rl::{Checkpoint, Flow, Policy, PolicyKind, PpoConfig, RobotSetup};
 use tasks::TaskFactory;
 
 use crate::codec;
-use crate::evaluate::{EvalRequest, EvalResult, Evaluator, PretrainRequest, passes_stage1};
+use crate::evaluate::{
+    EvalRequest, EvalResult, Evaluator, PretrainError, PretrainRequest, passes_stage1,
+};
 use crate::stats::{RolloutStats, collect};
 
 /// PPO-based evaluator on the tasks one [`TaskFactory`] builds (a built-in benchmark or a
@@ -78,15 +80,17 @@ pub fn rollout_stats(
 }
 
 impl Evaluator for RlEvaluator {
-    fn pretrain(&self, req: &PretrainRequest) -> Result<PathBuf, String> {
+    fn pretrain(&self, req: &PretrainRequest) -> Result<PathBuf, PretrainError> {
         if req.seeds.is_empty() {
-            return Err("no seed designs to train on".into());
+            return Err(PretrainError::NoSeeds);
         }
         let per = (req.steps / req.seeds.len() as u64).max(1);
         let mut policy: Option<Policy> = None;
         let mut hash = String::new();
         for (k, xml) in req.seeds.iter().enumerate() {
-            let robot = self.robot(&req.task, xml)?;
+            let robot = self
+                .robot(&req.task, xml)
+                .map_err(|reason| PretrainError::Robot { index: k, reason })?;
             hash = codec::hash(&robot.model);
             let seed = req.seed.wrapping_add(k as u64);
             let (p, _) = match &policy {
@@ -100,13 +104,19 @@ impl Evaluator for RlEvaluator {
                 ),
                 Some(p) => rl::fine_tune(p, &robot, &self.ppo, per, seed, &mut no_observer()),
             }
-            .map_err(|e| format!("training on seed design {k}: {e}"))?;
+            .map_err(|e| PretrainError::Training {
+                index: k,
+                reason: e.to_string(),
+            })?;
             policy = Some(p);
         }
-        let policy = policy.ok_or("no policy")?;
+        let policy = policy.ok_or(PretrainError::NoSeeds)?;
         Checkpoint::new(policy, hash, req.seed)
             .save(&req.out)
-            .map_err(|e| e.to_string())?;
+            .map_err(|e| PretrainError::Save {
+                path: req.out.clone(),
+                reason: e.to_string(),
+            })?;
         Ok(req.out.clone())
     }
 

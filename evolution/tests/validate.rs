@@ -92,7 +92,7 @@ fn bad_candidates_are_rejected_with_their_reason() {
     ];
     for (xml, why) in cases {
         let err = v.validate(&xml).expect_err(why);
-        assert!(err.contains(why), "expected `{why}` in: {err}");
+        assert!(err.to_string().contains(why), "expected `{why}` in: {err}");
     }
 }
 
@@ -106,7 +106,11 @@ fn a_design_the_task_cannot_run_is_rejected() {
     let mut v = validator("hopper");
     v.bounds = DesignBounds::for_task(&tasks::TaskKind::Ant.into());
     let err = v.validate(&ant).unwrap_err();
-    assert!(err.contains("task refuses"), "{err}");
+    assert!(
+        matches!(err, evolution::validate::ValidationError::TaskRefuses(_)),
+        "{err}"
+    );
+    assert!(err.to_string().contains("task refuses"), "{err}");
 }
 
 fn individual(xml: &str, stats: RolloutStats) -> Individual {

@@ -89,12 +89,63 @@ pub struct PretrainRequest {
     pub out: PathBuf,
 }
 
+/// Why training the base controller π0 failed.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum PretrainError {
+    /// The request has no seed designs.
+    #[error("no seed designs to train on")]
+    NoSeeds,
+    /// A seed design cannot be set up as a robot of the request's task.
+    #[error("seed design {index}: {reason}")]
+    Robot {
+        /// Its index in the request.
+        index: usize,
+        /// Why.
+        reason: String,
+    },
+    /// Training on a seed design failed.
+    #[error("training on seed design {index}: {reason}")]
+    Training {
+        /// Its index in the request.
+        index: usize,
+        /// The trainer's error.
+        reason: String,
+    },
+    /// The checkpoint could not be written.
+    #[error("saving π0 to {path}: {reason}")]
+    Save {
+        /// Where it was to be written.
+        path: PathBuf,
+        /// Why not.
+        reason: String,
+    },
+    /// The worker process (or cluster job) that pretrains failed or gave no valid answer.
+    #[error("{0}")]
+    Worker(String),
+    /// Any other reason (a custom evaluator's own).
+    #[error("{0}")]
+    Other(String),
+}
+
+impl From<String> for PretrainError {
+    fn from(reason: String) -> Self {
+        PretrainError::Other(reason)
+    }
+}
+
+impl From<&str> for PretrainError {
+    fn from(reason: &str) -> Self {
+        PretrainError::Other(reason.to_string())
+    }
+}
+
 /// Scores designs. Implementations must be deterministic in the request and must not panic
 /// on bad designs (return [`EvalResult::failed`]); the engine also survives panics and, with
 /// the subprocess evaluator, hangs and crashes.
 pub trait Evaluator: Send + Sync {
     /// Trains π0 and writes it to `req.out`; returns the path written.
-    fn pretrain(&self, req: &PretrainRequest) -> Result<PathBuf, String>;
+    fn pretrain(&self, req: &PretrainRequest) -> Result<PathBuf, PretrainError>;
     /// Evaluates one candidate.
     fn evaluate(&self, req: &EvalRequest) -> EvalResult;
     /// Evaluates a whole generation, results in request order, calling `done` after each

@@ -13,7 +13,7 @@ use std::time::Duration;
 use super::executor::{Executor, Job, LocalExecutor, run_batch};
 use super::process::WorkerCommand;
 use super::worker::{WorkerRequest, WorkerResponse};
-use super::{EvalRequest, EvalResult, Evaluator, PretrainRequest};
+use super::{EvalRequest, EvalResult, Evaluator, PretrainError, PretrainRequest};
 
 /// Runs every job in a fresh worker process — `worker`, speaking the [`super::worker`]
 /// protocol — wherever its [`Executor`] puts it (a child process, a Slurm job).
@@ -81,19 +81,24 @@ fn decode_evaluation(answer: Result<String, String>) -> EvalResult {
 }
 
 impl Evaluator for SubprocessEvaluator {
-    fn pretrain(&self, req: &PretrainRequest) -> Result<PathBuf, String> {
-        let job = self.job(
-            "pi0".into(),
-            &WorkerRequest::Pretrain(req.clone()),
-            self.pretrain_timeout,
-        )?;
-        let text = self.executor.run(&job, 1)?;
+    fn pretrain(&self, req: &PretrainRequest) -> Result<PathBuf, PretrainError> {
+        let job = self
+            .job(
+                "pi0".into(),
+                &WorkerRequest::Pretrain(req.clone()),
+                self.pretrain_timeout,
+            )
+            .map_err(PretrainError::Worker)?;
+        let text = self.executor.run(&job, 1).map_err(PretrainError::Worker)?;
         match serde_json::from_str::<WorkerResponse>(&text) {
-            Ok(WorkerResponse::Pretrain { result }) => result,
-            Ok(WorkerResponse::Evaluate(r)) => Err(r
-                .error
-                .unwrap_or_else(|| "worker answered the wrong job".into())),
-            Err(e) => Err(format!("worker answer is not valid: {e}")),
+            Ok(WorkerResponse::Pretrain { result }) => result.map_err(PretrainError::Worker),
+            Ok(WorkerResponse::Evaluate(r)) => Err(PretrainError::Worker(
+                r.error
+                    .unwrap_or_else(|| "worker answered the wrong job".into()),
+            )),
+            Err(e) => Err(PretrainError::Worker(format!(
+                "worker answer is not valid: {e}"
+            ))),
         }
     }
 

@@ -42,7 +42,7 @@ pub fn serve(
     input.read_to_string(&mut text)?;
     let response = match serde_json::from_str::<WorkerRequest>(&text) {
         Ok(WorkerRequest::Pretrain(req)) => WorkerResponse::Pretrain {
-            result: evaluator.pretrain(&req),
+            result: evaluator.pretrain(&req).map_err(|e| e.to_string()),
         },
         Ok(WorkerRequest::Evaluate(req)) => {
             WorkerResponse::Evaluate(Box::new(evaluator.evaluate(&req)))

@@ -45,7 +45,7 @@ pub fn write(v: &[f64]) -> String {
 
 pub struct VecValidator;
 impl Validator for VecValidator {
-    fn validate(&self, xml: &str) -> Result<Validated, String> {
+    fn validate(&self, xml: &str) -> Result<Validated, evolution::validate::ValidationError> {
         let v = parse(xml)?;
         let canon = write(&v);
         Ok(Validated {
@@ -159,7 +159,10 @@ pub struct VecEvaluator {
     pub panic_on: Option<f64>,
 }
 impl Evaluator for VecEvaluator {
-    fn pretrain(&self, req: &PretrainRequest) -> Result<PathBuf, String> {
+    fn pretrain(
+        &self,
+        req: &PretrainRequest,
+    ) -> Result<PathBuf, evolution::evaluate::PretrainError> {
         let x = parse(req.seeds.first().ok_or("no seeds")?)?;
         std::fs::write(&req.out, write(&x)).map_err(|e| e.to_string())?;
         Ok(req.out.clone())
