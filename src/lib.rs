@@ -10,4 +10,6 @@ pub use physics;
 pub use report;
 pub use rl;
 pub use tasks;
+
+pub mod assets;
 pub use ted;

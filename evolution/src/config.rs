@@ -233,7 +233,8 @@ pub struct EvolutionConfig {
     /// Probability that an offspring comes from crossover rather than mutation, when the pool
     /// has two or more parents (default: 0.25).
     pub crossover_rate: f64,
-    /// Directory of seed designs (`*.xml`) (default: `assets/seeds/<task>/`).
+    /// Directory of seed designs (`*.xml`) (default: the built-in seed designs of the task,
+    /// compiled into the `morphogen` binary from `assets/seeds/<task>/`).
     pub seeds_dir: Option<PathBuf>,
     /// Parent-pool sampling.
     pub sampling: SamplingConfig,

@@ -55,22 +55,6 @@ pub fn load_seeds(dir: &Path) -> Result<Vec<SeedDesign>> {
         .collect()
 }
 
-/// The seed directory of a run: `config.seeds_dir`, else `assets/seeds/<task>` under the
-/// current directory, else under `fallback_root` (the source checkout).
-pub fn seeds_dir(config: &EvolutionConfig, fallback_root: Option<&Path>) -> PathBuf {
-    if let Some(d) = &config.seeds_dir {
-        return d.clone();
-    }
-    let rel = Path::new("assets").join("seeds").join(config.task.name());
-    if rel.is_dir() {
-        return rel;
-    }
-    match fallback_root {
-        Some(root) if root.join(&rel).is_dir() => root.join(rel),
-        _ => rel,
-    }
-}
-
 /// The task factory of a configuration with a built-in task: the benchmark on the configured
 /// backend, with episodes of `fitness.horizon` steps. A custom task is an error (its program
 /// supplies the factory).

@@ -304,25 +304,23 @@ fn evolve_one(
     }
 }
 
-/// Runs the experiment on `task` into `out`.
+/// Runs the experiment on `task` into `out`, every operator starting from `seeds`.
 pub fn run_experiment(
     task: TaskKind,
     cfg: &ExperimentConfig,
     out: &Path,
-    seeds_dir: &Path,
+    seeds: &[SeedDesign],
     factory: &ComponentsFactory<'_>,
     progress: &dyn ExperimentProgress,
 ) -> Result<ExperimentResults> {
     cfg.validate()?;
     let started = Instant::now();
-    let seeds = evolution::setup::load_seeds(seeds_dir)?;
     report::error::create_dir(out)?;
     let out = std::path::absolute(out).map_err(|e| LabError::io(out, e))?;
     let mut base = cfg.evolution.clone();
     base.task = task.into();
     base.seed = cfg.evolution.seed;
     base.generations = cfg.generation_cap();
-    base.seeds_dir = Some(seeds_dir.to_path_buf());
     // check every operator can be wired before any work starts
     for &op in &cfg.operators {
         let c = EvolutionConfig {
@@ -343,7 +341,7 @@ pub fn run_experiment(
         config.fitness.pi0 = shared_pi0.clone();
         progress.phase(&format!("evolving with {op}"));
         let (generations, evaluations, reached, secs) =
-            evolve_one(cfg, config, &dir, &seeds, factory, progress)?;
+            evolve_one(cfg, config, &dir, seeds, factory, progress)?;
         if shared_pi0.is_none() {
             shared_pi0 = Some(dir.join("policies").join("pi0.ckpt"));
         }

@@ -72,8 +72,8 @@ pub struct EvolveArgs {
     /// Physics backend: articulated or rapier.
     #[arg(long)]
     pub backend: Option<physics::Backend>,
-    /// Directory of seed designs (default: assets/seeds/<task>).
-    #[arg(long)]
+    /// Directory of seed designs (`*.xml`) replacing the built-in ones of the task.
+    #[arg(long = "seeds", alias = "seeds-dir", value_name = "DIR")]
     pub seeds_dir: Option<PathBuf>,
     /// Load π0 from this checkpoint directory instead of training it.
     #[arg(long)]
@@ -249,7 +249,6 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         None
     };
     let bar = Bar::new(args.quiet);
-    let source_root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let mut engine = if let Some(dir) = &args.resume {
         let (_, stored, _) = evolution::rundir::RunDir::open(dir)
             .with_context(|| format!("opening {}", dir.display()))?;
@@ -272,11 +271,10 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         }
         Engine::create(config, &out, parts)?
     };
-    let seeds_dir = setup::seeds_dir(engine.config(), Some(source_root));
     let seeds = if engine.initialized() {
         Vec::new()
     } else {
-        setup::load_seeds(&seeds_dir)?
+        morphogen::assets::seeds(engine.config(), None)?
     };
     let started = std::time::Instant::now();
     let state = engine.run(&seeds, &bar)?.clone();

@@ -56,8 +56,8 @@ pub struct Args {
     /// PPO steps to train π0 on the seed designs.
     #[arg(long)]
     pub pretrain_steps: Option<u64>,
-    /// Directory of seed designs (default: assets/seeds/<task>).
-    #[arg(long)]
+    /// Directory of seed designs (`*.xml`) replacing the built-in ones of the task.
+    #[arg(long = "seeds", alias = "seeds-dir", value_name = "DIR")]
     pub seeds_dir: Option<PathBuf>,
     /// Top designs per operator to retrain.
     #[arg(long, default_value_t = 3)]
@@ -168,7 +168,7 @@ fn base_config(args: &Args) -> anyhow::Result<EvolutionConfig> {
 /// Runs the subcommand.
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let evolution = base_config(&args)?;
-    let cfg = ExperimentConfig {
+    let mut cfg = ExperimentConfig {
         operators: args.operators.clone(),
         budget: args.budget,
         evolution,
@@ -195,12 +195,13 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let out = args.out.clone().unwrap_or_else(|| {
         PathBuf::from("experiments").join(format!("{}-seed{}", args.task, args.seed))
     });
-    let source_root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    let seeds_dir = match &args.seeds_dir {
-        Some(d) => d.clone(),
-        None => setup::seeds_dir(&cfg.evolution, Some(source_root)),
+    if let Some(d) = &args.seeds_dir {
+        cfg.evolution.seeds_dir = Some(std::path::absolute(d).unwrap_or_else(|_| d.clone()));
+    }
+    let seeds = match &cfg.evolution.seeds_dir {
+        Some(d) => setup::load_seeds(d)?,
+        None => morphogen::assets::builtin_seeds(args.task),
     };
-    let seeds_dir = std::path::absolute(&seeds_dir).unwrap_or(seeds_dir);
     let exe =
         std::env::current_exe().context("locating the morphogen binary for evaluation workers")?;
     // the built-in wiring (the LLM operators swapped in for `llm`), evaluating in worker
@@ -245,7 +246,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         },
         trainings: FinalBar::new(args.quiet),
     };
-    let results = lab::run_experiment(args.task, &cfg, &out, &seeds_dir, &factory, &bars)?;
+    let results = lab::run_experiment(args.task, &cfg, &out, &seeds, &factory, &bars)?;
     bars.evolution.bar.finish_and_clear();
     bars.trainings.0.finish_and_clear();
     for op in &results.operators {
