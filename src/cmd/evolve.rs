@@ -12,7 +12,7 @@ use anyhow::Context;
 use evolution::config::OperatorKind;
 use evolution::progress::Progress;
 use evolution::{Engine, EvolutionConfig, setup};
-use indicatif::{ProgressBar, ProgressStyle};
+use indicatif::ProgressBar;
 
 /// Arguments of `morphogen evolve` (boxed: they are many, and the command enum stays small).
 #[derive(clap::Args)]
@@ -114,18 +114,7 @@ struct Bar {
 
 impl Bar {
     fn new(quiet: bool) -> Bar {
-        let bar = if quiet {
-            ProgressBar::hidden()
-        } else {
-            ProgressBar::new(0)
-        };
-        bar.set_style(
-            ProgressStyle::with_template(
-                "{spinner} [{elapsed_precise}] {msg} [{bar:30}] {pos}/{len} evaluations",
-            )
-            .unwrap_or_else(|_| ProgressStyle::default_bar())
-            .progress_chars("=> "),
-        );
+        let bar = super::progress_bar(quiet, 0, super::EVALUATIONS_BAR);
         Bar {
             bar,
             generation: Mutex::new((0, 0)),

@@ -13,7 +13,7 @@ use anyhow::Context;
 use evolution::config::OperatorKind;
 use evolution::progress::Progress;
 use evolution::{EvolutionConfig, setup};
-use indicatif::{ProgressBar, ProgressStyle};
+use indicatif::ProgressBar;
 use lab::ExperimentConfig;
 use lab::experiment::ExperimentProgress;
 use lab::final_eval::FinalProgress;
@@ -223,21 +223,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         }
         Ok(parts)
     };
-    let hidden = |q: bool| {
-        if q {
-            ProgressBar::hidden()
-        } else {
-            ProgressBar::new(0)
-        }
-    };
-    let evo_bar = hidden(args.quiet);
-    evo_bar.set_style(
-        ProgressStyle::with_template(
-            "{spinner} [{elapsed_precise}] {msg} [{bar:30}] {pos}/{len} evaluations",
-        )
-        .unwrap_or_else(|_| ProgressStyle::default_bar())
-        .progress_chars("=> "),
-    );
+    let evo_bar = super::progress_bar(args.quiet, 0, super::EVALUATIONS_BAR);
     let bars = Bars {
         quiet: args.quiet,
         evolution: EvoBar {

@@ -7,7 +7,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use anyhow::Context;
-use indicatif::{ProgressBar, ProgressStyle};
+use indicatif::ProgressBar;
 use lab::final_eval::FinalProgress;
 use report::finals::{FinalConfig, SeedRun};
 
@@ -63,19 +63,11 @@ pub struct Bar(pub ProgressBar);
 impl Bar {
     /// A bar (hidden with `quiet`).
     pub fn new(quiet: bool) -> Bar {
-        let bar = if quiet {
-            ProgressBar::hidden()
-        } else {
-            ProgressBar::new(0)
-        };
-        bar.set_style(
-            ProgressStyle::with_template(
-                "{spinner} [{elapsed_precise}] [{bar:30}] {pos}/{len} trainings · {msg}",
-            )
-            .unwrap_or_else(|_| ProgressStyle::default_bar())
-            .progress_chars("=> "),
-        );
-        Bar(bar)
+        Bar(super::progress_bar(
+            quiet,
+            0,
+            "{spinner} [{elapsed_precise}] [{bar:30}] {pos}/{len} trainings · {msg}",
+        ))
     }
 }
 

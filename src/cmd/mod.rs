@@ -18,3 +18,25 @@ pub mod ted;
 pub mod train;
 pub mod tree;
 pub mod view;
+
+use indicatif::{ProgressBar, ProgressStyle};
+
+/// The one progress-bar look of every subcommand: `template` (indicatif syntax) over `len`
+/// items, hidden with `quiet`.
+pub fn progress_bar(quiet: bool, len: u64, template: &str) -> ProgressBar {
+    let bar = if quiet {
+        ProgressBar::hidden()
+    } else {
+        ProgressBar::new(len)
+    };
+    bar.set_style(
+        ProgressStyle::with_template(template)
+            .unwrap_or_else(|_| ProgressStyle::default_bar())
+            .progress_chars("=> "),
+    );
+    bar
+}
+
+/// The template of a bar over candidate evaluations (`evolve`, `experiment`).
+pub const EVALUATIONS_BAR: &str =
+    "{spinner} [{elapsed_precise}] {msg} [{bar:30}] {pos}/{len} evaluations";

@@ -8,7 +8,7 @@ use std::process::ExitCode;
 use std::sync::Arc;
 
 use anyhow::Context;
-use indicatif::{ProgressBar, ProgressStyle};
+use indicatif::ProgressBar;
 use physics::Backend;
 use rl::{Checkpoint, IterationStats, PolicyKind, PpoConfig, RobotSetup, RunOptions, Start};
 use tasks::{BuiltinTask, TaskKind};
@@ -160,15 +160,10 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     std::fs::write(args.out.join("robot.xml"), canonical)
         .with_context(|| format!("writing {}", args.out.join("robot.xml").display()))?;
 
-    let bar = if args.quiet {
-        ProgressBar::hidden()
-    } else {
-        ProgressBar::new(args.steps)
-    };
-    bar.set_style(
-        ProgressStyle::with_template("[{elapsed_precise}] [{bar:30}] {pos}/{len} steps · {msg}")
-            .unwrap_or_else(|_| ProgressStyle::default_bar())
-            .progress_chars("=> "),
+    let bar = super::progress_bar(
+        args.quiet,
+        args.steps,
+        "[{elapsed_precise}] [{bar:30}] {pos}/{len} steps · {msg}",
     );
     let mut progress = Bar(bar);
     let summary = rl::train_run(&robot, start, &config, &options, &mut progress)?;
