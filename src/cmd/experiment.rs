@@ -56,8 +56,9 @@ pub struct Args {
     /// PPO steps to train π0 on the seed designs.
     #[arg(long)]
     pub pretrain_steps: Option<u64>,
-    /// Directory of seed designs (`*.xml`) replacing the built-in ones of the task.
-    #[arg(long = "seeds", alias = "seeds-dir", value_name = "DIR")]
+    /// Directory of seed designs (`*.xml`) replacing the built-in ones of the task (`evolve`
+    /// calls it `--seeds`; here `--seeds` is the number of training seeds).
+    #[arg(long = "seeds-dir", value_name = "DIR")]
     pub seeds_dir: Option<PathBuf>,
     /// Top designs per operator to retrain.
     #[arg(long, default_value_t = 3)]
