@@ -68,7 +68,5 @@ pub trait Validator: Send + Sync {
 
 /// Hex SHA-256 of a text (the canonical-hash function for designs).
 pub fn sha256_hex(text: &str) -> String {
-    use sha2::Digest;
-    let digest = sha2::Sha256::digest(text.as_bytes());
-    digest.iter().map(|b| format!("{b:02x}")).collect()
+    mjcf::sha256_hex(text.as_bytes())
 }

@@ -66,8 +66,13 @@ pub fn write(model: &Model) -> String {
 /// equal hashes; the hash does not depend on how the source file was formatted or which
 /// default classes it used.
 pub fn canonical_hash(model: &Model) -> String {
+    sha256_hex(writer::write(model).as_bytes())
+}
+
+/// The SHA-256 of `bytes` as 64 lowercase hex digits (the one hash function for designs).
+pub fn sha256_hex(bytes: &[u8]) -> String {
     use sha2::Digest as _;
-    let digest = sha2::Sha256::digest(writer::write(model).as_bytes());
+    let digest = sha2::Sha256::digest(bytes);
     let mut hex = String::with_capacity(64);
     for b in digest.iter() {
         hex.push_str(&format!("{b:02x}"));
