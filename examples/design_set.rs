@@ -17,7 +17,7 @@ fn main() -> anyhow::Result<()> {
         ..Default::default()
     };
     let parts = setup::components(&config, Arc::new(setup::rl_evaluator(&config)?))?;
-    let seeds = setup::load_seeds(&setup::seeds_dir(&config, None))?;
+    let seeds = morphogen::assets::seeds(&config, None)?;
     let bounds = setup::bounds(&config);
     let ctx = OperatorContext {
         task: &config.task,

@@ -366,7 +366,8 @@ pub struct EvolutionConfig {
     /// Parents of a crossover child (default: 2; the paper's "several parents" is any k ≥ 2,
     /// capped by the parent pool).
     pub crossover_parents: usize,
-    /// Directory of seed designs (`*.xml`) (default: `assets/seeds/<task>/`).
+    /// Directory of seed designs (`*.xml`) (default: the built-in seed designs of the task,
+    /// compiled into the `morphogen` binary from `assets/seeds/<task>/`).
     pub seeds_dir: Option<PathBuf>,
     /// Start from the seed designs (default: true). `false` (`--no-seeds`, the paper's
     /// ablation without initial elite solutions) starts every island from the task's starting

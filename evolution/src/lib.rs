@@ -48,5 +48,5 @@ pub mod variants;
 pub use config::{EvolutionConfig, OperatorKind};
 pub use engine::{Components, Distance, Engine, ModelSource, SeedDesign};
 pub use error::{EvolutionError, Result};
-pub use individual::{Individual, IndividualId};
+pub use individual::{Individual, IndividualId, Origin};
 pub use rundir::{RunData, RunDir};

@@ -19,7 +19,9 @@ use tasks::TaskFactory;
 
 use crate::codec;
 use crate::config::ProxyKind;
-use crate::evaluate::{EvalRequest, EvalResult, Evaluator, PretrainRequest, passes_stage1};
+use crate::evaluate::{
+    EvalRequest, EvalResult, Evaluator, PretrainError, PretrainRequest, passes_stage1,
+};
 use crate::stats::{RolloutStats, collect};
 
 /// The file in π0's checkpoint directory that logs its interleaved training.
@@ -219,15 +221,19 @@ impl RlEvaluator {
 }
 
 impl Evaluator for RlEvaluator {
-    fn pretrain(&self, req: &PretrainRequest) -> Result<PathBuf, String> {
+    fn pretrain(&self, req: &PretrainRequest) -> Result<PathBuf, PretrainError> {
         if req.seeds.is_empty() {
-            return Err("no seed designs to train on".into());
+            return Err(PretrainError::NoSeeds);
         }
         let robots = req
             .seeds
             .iter()
-            .map(|xml| self.robot(&req.task, xml))
-            .collect::<Result<Vec<_>, String>>()?;
+            .enumerate()
+            .map(|(k, xml)| {
+                self.robot(&req.task, xml)
+                    .map_err(|reason| PretrainError::Robot { index: k, reason })
+            })
+            .collect::<Result<Vec<_>, PretrainError>>()?;
         let (policy, chunks) = rl::multi::train_interleaved(
             &robots,
             PolicyKind::Graph,
@@ -236,11 +242,15 @@ impl Evaluator for RlEvaluator {
             req.seed,
             rl::multi::DEFAULT_CHUNK_ITERATIONS,
         )
-        .map_err(|e| format!("training π0 on the seed designs: {e}"))?;
+        .map_err(|e| PretrainError::Interleaved(e.to_string()))?;
         let hash = codec::hash(&robots[0].model);
+        let save_err = |path: &std::path::Path, reason: String| PretrainError::Save {
+            path: path.to_path_buf(),
+            reason,
+        };
         Checkpoint::new(policy, hash, req.seed)
             .save(&req.out)
-            .map_err(|e| e.to_string())?;
+            .map_err(|e| save_err(&req.out, e.to_string()))?;
         let log: Vec<PretrainChunk> = chunks
             .iter()
             .map(|c| PretrainChunk {
@@ -251,8 +261,9 @@ impl Evaluator for RlEvaluator {
             })
             .collect();
         let path = req.out.join(PRETRAIN_LOG);
-        let text = serde_json::to_string_pretty(&log).map_err(|e| e.to_string())?;
-        std::fs::write(&path, text).map_err(|e| format!("{}: {e}", path.display()))?;
+        let text =
+            serde_json::to_string_pretty(&log).map_err(|e| save_err(&path, e.to_string()))?;
+        std::fs::write(&path, text).map_err(|e| save_err(&path, e.to_string()))?;
         Ok(req.out.clone())
     }
 

@@ -4,8 +4,6 @@
 //! parameters are randomly perturbed (`seed_perturbation`, `--seed-perturbation 0.1`: the
 //! Appendix's "10 % random perturbation (rp)" of the initial genotypes).
 
-use std::path::{Path, PathBuf};
-
 use rand::RngExt;
 use rand_chacha::ChaCha8Rng;
 
@@ -18,38 +16,25 @@ use crate::engine::SeedDesign;
 use crate::error::{EvolutionError, Result};
 use crate::rng::{Purpose, stream};
 
-/// The task's starting robot, `assets/robots/<task>.xml`, under the current directory or else
-/// under `fallback_root` (the source checkout).
-pub fn starting_robot_path(config: &EvolutionConfig, fallback_root: Option<&Path>) -> PathBuf {
-    let rel = Path::new("assets")
-        .join("robots")
-        .join(format!("{}.xml", config.task.name()));
-    match fallback_root {
-        Some(root) if !rel.is_file() && root.join(&rel).is_file() => root.join(rel),
-        _ => rel,
-    }
-}
-
-/// The designs a run starts from: the seed designs (`config.seeds_dir`, else
-/// `assets/seeds/<task>`), or only the starting robot when `config.seed_designs` is off; each
+/// The designs a run starts from: `seeds` (the task's seed designs), or only the task's
+/// starting robot ([`tasks::starting_robot_xml`]) when `config.seed_designs` is off; each
 /// perturbed by `config.seed_perturbation` when that is above 0.
 pub fn initial_designs(
     config: &EvolutionConfig,
-    fallback_root: Option<&Path>,
+    seeds: Vec<SeedDesign>,
 ) -> Result<Vec<SeedDesign>> {
     let designs = if config.seed_designs {
-        crate::setup::load_seeds(&crate::setup::seeds_dir(config, fallback_root))?
+        seeds
     } else {
-        let path = starting_robot_path(config, fallback_root);
-        let xml = std::fs::read_to_string(&path).map_err(|e| {
+        let kind = config.task.kind().ok_or_else(|| {
             EvolutionError::Seeds(format!(
-                "the starting robot of --no-seeds, {}: {e}",
-                path.display()
+                "--no-seeds starts from a built-in task's starting robot; `{}` has none",
+                config.task
             ))
         })?;
         vec![SeedDesign {
-            name: format!("{}.xml (starting robot)", config.task.name()),
-            xml,
+            name: format!("{}.xml (starting robot)", kind.name()),
+            xml: tasks::starting_robot_xml(kind).to_string(),
         }]
     };
     if config.seed_perturbation <= 0.0 {
@@ -98,6 +83,7 @@ pub fn perturb(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use std::path::PathBuf;
 
     fn root() -> PathBuf {
         PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..")
@@ -144,10 +130,11 @@ mod tests {
     #[test]
     fn the_ablations_choose_and_perturb_the_initial_designs() {
         let mut config = EvolutionConfig::default();
-        let seeds = initial_designs(&config, Some(&root())).unwrap();
+        let hopper = crate::setup::load_seeds(&root().join("assets/seeds/hopper")).unwrap();
+        let seeds = initial_designs(&config, hopper.clone()).unwrap();
         assert_eq!(seeds.len(), 5, "the hopper seed designs");
         config.seed_designs = false;
-        let robot = initial_designs(&config, Some(&root())).unwrap();
+        let robot = initial_designs(&config, Vec::new()).unwrap();
         assert_eq!(robot.len(), 1);
         assert_eq!(robot[0].name, "hopper.xml (starting robot)");
         assert_eq!(
@@ -156,7 +143,7 @@ mod tests {
         );
         config.seed_designs = true;
         config.seed_perturbation = 0.1;
-        let perturbed = initial_designs(&config, Some(&root())).unwrap();
+        let perturbed = initial_designs(&config, hopper).unwrap();
         assert_eq!(perturbed.len(), seeds.len());
         for (s, p) in seeds.iter().zip(&perturbed) {
             assert_eq!(p.name, format!("{} (perturbed ±10%)", s.name));
@@ -164,9 +151,12 @@ mod tests {
         }
         config.task = "nosuch".parse().unwrap();
         config.seed_designs = false;
-        let err = initial_designs(&config, Some(&root()))
+        let err = initial_designs(&config, Vec::new())
             .unwrap_err()
             .to_string();
-        assert!(err.contains("nosuch.xml"), "{err}");
+        assert!(
+            err.contains("nosuch") && err.contains("starting robot"),
+            "{err}"
+        );
     }
 }

@@ -98,7 +98,7 @@ pub fn design_set(
             .validate(&s.xml)
             .map_err(|reason| VariantError::InvalidSeed {
                 name: s.name.clone(),
-                reason,
+                reason: reason.to_string(),
             })?;
         if out.iter().any(|d| d.hash == v.hash) {
             continue;
@@ -164,7 +164,7 @@ fn chain(
         let parent = Individual {
             xml: xml.clone(),
             xml_hash: hash.clone(),
-            ..Individual::new(0, 0, 0, vec![], "seed")
+            ..Individual::new(0, 0, 0, vec![], crate::individual::Origin::Seed)
         };
         let off = mutate.mutate(&parent, None, ctx, &mut rng).ok()?;
         let v = validator.validate(&off.xml).ok()?;

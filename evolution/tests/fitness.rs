@@ -51,7 +51,10 @@ impl Recording {
 }
 
 impl Evaluator for Recording {
-    fn pretrain(&self, req: &PretrainRequest) -> Result<PathBuf, String> {
+    fn pretrain(
+        &self,
+        req: &PretrainRequest,
+    ) -> Result<PathBuf, evolution::evaluate::PretrainError> {
         self.inner.pretrain(req)
     }
     fn evaluate(&self, req: &EvalRequest) -> EvalResult {

@@ -174,9 +174,11 @@ pub trait CalibrateProgress: Send + Sync {
 impl CalibrateProgress for () {}
 
 /// Runs a calibration of `evo`'s proxy on `evo.task` into `out` (see the module doc).
-/// `designs_dir`: score the `*.xml` there instead of the seeds and their variants.
+/// `seeds`: the task's seed designs; `designs_dir`: score the `*.xml` there instead of the seeds
+/// and their variants.
 pub fn run_calibration(
     evo: &EvolutionConfig,
+    seeds: &[SeedDesign],
     designs_dir: Option<&Path>,
     out: &Path,
     cfg: &CalibrateConfig,
@@ -192,7 +194,6 @@ pub fn run_calibration(
     })?;
     let started = Instant::now();
     let parts = setup::components(evo, Arc::new(setup::rl_evaluator(evo)?))?;
-    let seeds = setup::load_seeds(&setup::seeds_dir(evo, None))?;
     let designs = match designs_dir {
         Some(dir) => designs_from_dir(dir, parts.validator.as_ref())?,
         None => {
@@ -206,7 +207,7 @@ pub fn run_calibration(
                 history: &[],
             };
             design_set(
-                &seeds,
+                seeds,
                 cfg.variants,
                 &BuiltinOperator::default(),
                 parts.validator.as_ref(),
@@ -224,7 +225,7 @@ pub fn run_calibration(
     }
     progress.note(&format!("{} designs", designs.len()));
     let evaluator = setup::rl_evaluator(evo)?;
-    let (pi0, pi0_seconds) = pi0_for(evo, &evaluator, &seeds, parts.validator.as_ref(), out)?;
+    let (pi0, pi0_seconds) = pi0_for(evo, &evaluator, seeds, parts.validator.as_ref(), out)?;
     let proxy = run_jobs(
         designs.len(),
         cfg.workers,
@@ -300,7 +301,7 @@ fn designs_from_dir(dir: &Path, validator: &dyn Validator) -> Result<Vec<SetDesi
                 .validate(&s.xml)
                 .map_err(|reason| LabError::Design {
                     design: format!("{}/{}", dir.display(), s.name),
-                    message: reason,
+                    message: reason.to_string(),
                 })?;
             let label = evolution::rundir::safe_name(s.name.trim_end_matches(".xml"));
             Ok(SetDesign {
@@ -338,7 +339,7 @@ fn pi0_for(
                 .map(|v| v.xml)
                 .map_err(|reason| LabError::Design {
                     design: s.name.clone(),
-                    message: reason,
+                    message: reason.to_string(),
                 })
         })
         .collect::<Result<Vec<String>>>()?;
@@ -361,7 +362,9 @@ fn pi0_for(
         return Ok((Some(req.out), Some(0.0)));
     }
     let t = Instant::now();
-    evaluator.pretrain(&req).map_err(LabError::Config)?;
+    evaluator
+        .pretrain(&req)
+        .map_err(|e| LabError::Config(e.to_string()))?;
     let secs = t.elapsed().as_secs_f64();
     write_file(&key_path, key.to_string())?;
     Ok((Some(req.out), Some(secs)))

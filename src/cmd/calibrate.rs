@@ -4,11 +4,11 @@
 //! in `OUT/results.md`, `OUT/calibration.json` and `OUT/scatter.png`. All the work is in
 //! [`lab::calibrate`].
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::process::ExitCode;
 
+use evolution::EvolutionConfig;
 use evolution::config::ProxyKind;
-use evolution::{EvolutionConfig, setup};
 use lab::calibrate::{CalibrateConfig, CalibrateProgress, run_calibration};
 
 /// Arguments of `morphogen calibrate`.
@@ -96,8 +96,6 @@ fn config_from_args(args: &Args) -> anyhow::Result<EvolutionConfig> {
     if let Some(p) = &args.pi0 {
         c.fitness.pi0 = Some(std::path::absolute(p).unwrap_or_else(|_| p.clone()));
     }
-    let source_root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    c.seeds_dir = Some(setup::seeds_dir(&c, Some(source_root)));
     c.validate()?;
     Ok(c)
 }
@@ -117,8 +115,10 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         workers: args.workers,
         ..Default::default()
     };
+    let seeds = morphogen::assets::seeds(&evo, None)?;
     let cal = run_calibration(
         &evo,
+        &seeds,
         args.designs.as_deref(),
         &out,
         &cfg,

@@ -135,7 +135,7 @@ fn check(
         // The validator reads designs as self-contained text labelled `<design>`: name the
         // file instead (the text is the file's, so lines and columns are the file's).
         d.validator.validate(&text).map_err(|e| {
-            let reason = e.replace("<design>", label);
+            let reason = e.to_string().replace("<design>", label);
             Failure::Design(format!("not a valid {} design: {reason}", d.task))
         })?;
     }

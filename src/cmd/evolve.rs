@@ -13,7 +13,7 @@ use evolution::config::OperatorKind;
 use evolution::progress::Progress;
 use evolution::resume::{self, Requested};
 use evolution::{Engine, EvolutionConfig, setup};
-use indicatif::{ProgressBar, ProgressStyle};
+use indicatif::ProgressBar;
 
 /// Arguments of `morphogen evolve` (boxed: they are many, and the command enum stays small).
 #[derive(clap::Args)]
@@ -83,8 +83,8 @@ pub struct EvolveArgs {
     /// Physics backend: articulated or rapier.
     #[arg(long)]
     pub backend: Option<physics::Backend>,
-    /// Directory of seed designs (default: assets/seeds/<task>).
-    #[arg(long)]
+    /// Directory of seed designs (`*.xml`) replacing the built-in ones of the task.
+    #[arg(long = "seeds", alias = "seeds-dir", value_name = "DIR")]
     pub seeds_dir: Option<PathBuf>,
     /// Ablation: start from the task's starting robot (assets/robots/<task>.xml) instead of
     /// the seed designs.
@@ -139,18 +139,7 @@ struct Bar {
 
 impl Bar {
     fn new(quiet: bool) -> Bar {
-        let bar = if quiet {
-            ProgressBar::hidden()
-        } else {
-            ProgressBar::new(0)
-        };
-        bar.set_style(
-            ProgressStyle::with_template(
-                "{spinner} [{elapsed_precise}] {msg} [{bar:30}] {pos}/{len} evaluations",
-            )
-            .unwrap_or_else(|_| ProgressStyle::default_bar())
-            .progress_chars("=> "),
-        );
+        let bar = super::progress_bar(quiet, 0, super::EVALUATIONS_BAR);
         Bar {
             bar,
             generation: Mutex::new((0, 0)),
@@ -354,7 +343,6 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         None
     };
     let bar = Bar::new(args.quiet);
-    let source_root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let mut llm = None;
     let (mut engine, executor) = if let Some(dir) = &args.resume {
         let stored = resume_config(dir, &args)?;
@@ -397,7 +385,13 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let seeds = if engine.initialized() {
         Vec::new()
     } else {
-        evolution::seeds::initial_designs(engine.config(), Some(source_root))?
+        let config = engine.config();
+        let seeds = if config.seed_designs {
+            morphogen::assets::seeds(config, None)?
+        } else {
+            Vec::new()
+        };
+        evolution::seeds::initial_designs(config, seeds)?
     };
     if let Some(handle) = &llm {
         preflight(handle, &engine, &seeds, args.quiet)?;
@@ -429,7 +423,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             best.id,
             best.generation,
             best.island,
-            best.operator,
+            best.origin,
             best.fitness.unwrap_or(f64::NAN),
             seed_best
         );

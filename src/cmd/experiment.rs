@@ -13,7 +13,7 @@ use anyhow::Context;
 use evolution::config::{ExecutorKind, OperatorKind};
 use evolution::progress::Progress;
 use evolution::{EvolutionConfig, setup};
-use indicatif::{ProgressBar, ProgressStyle};
+use indicatif::ProgressBar;
 use lab::ExperimentConfig;
 use lab::experiment::ExperimentProgress;
 use lab::final_eval::FinalProgress;
@@ -60,8 +60,9 @@ pub struct Args {
     /// PPO steps to train π0 on the seed designs.
     #[arg(long)]
     pub pretrain_steps: Option<u64>,
-    /// Directory of seed designs (default: assets/seeds/<task>).
-    #[arg(long)]
+    /// Directory of seed designs (`*.xml`) replacing the built-in ones of the task (`evolve`
+    /// calls it `--seeds`; here `--seeds` is the number of training seeds).
+    #[arg(long = "seeds-dir", value_name = "DIR")]
     pub seeds_dir: Option<PathBuf>,
     /// Top designs per operator to retrain.
     #[arg(long, default_value_t = 3)]
@@ -176,7 +177,7 @@ fn base_config(args: &Args) -> anyhow::Result<EvolutionConfig> {
 /// Runs the subcommand.
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let evolution = base_config(&args)?;
-    let cfg = ExperimentConfig {
+    let mut cfg = ExperimentConfig {
         operators: args.operators.clone(),
         budget: args.budget,
         evolution,
@@ -203,12 +204,13 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let out = args.out.clone().unwrap_or_else(|| {
         PathBuf::from("experiments").join(format!("{}-seed{}", args.task, args.seed))
     });
-    let source_root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    let seeds_dir = match &args.seeds_dir {
-        Some(d) => d.clone(),
-        None => setup::seeds_dir(&cfg.evolution, Some(source_root)),
+    if let Some(d) = &args.seeds_dir {
+        cfg.evolution.seeds_dir = Some(std::path::absolute(d).unwrap_or_else(|_| d.clone()));
+    }
+    let seeds = match &cfg.evolution.seeds_dir {
+        Some(d) => setup::load_seeds(d)?,
+        None => morphogen::assets::builtin_seeds(args.task),
     };
-    let seeds_dir = std::path::absolute(&seeds_dir).unwrap_or(seeds_dir);
     let exe =
         std::env::current_exe().context("locating the morphogen binary for evaluation workers")?;
     // the built-in wiring (the LLM operators swapped in for `llm`), evaluating in worker
@@ -236,21 +238,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         }
         Ok(parts)
     };
-    let hidden = |q: bool| {
-        if q {
-            ProgressBar::hidden()
-        } else {
-            ProgressBar::new(0)
-        }
-    };
-    let evo_bar = hidden(args.quiet);
-    evo_bar.set_style(
-        ProgressStyle::with_template(
-            "{spinner} [{elapsed_precise}] {msg} [{bar:30}] {pos}/{len} evaluations",
-        )
-        .unwrap_or_else(|_| ProgressStyle::default_bar())
-        .progress_chars("=> "),
-    );
+    let evo_bar = super::progress_bar(args.quiet, 0, super::EVALUATIONS_BAR);
     let bars = Bars {
         quiet: args.quiet,
         evolution: EvoBar {
@@ -263,8 +251,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let trainer = (cfg.evolution.evaluation.executor != ExecutorKind::Local)
         .then_some(&cfg.evolution.evaluation);
     let runner = super::executor_args::train_runner(trainer, &out)?;
-    let results =
-        lab::run_experiment_on(args.task, &cfg, &out, &seeds_dir, &factory, &bars, &runner)?;
+    let results = lab::run_experiment_on(args.task, &cfg, &out, &seeds, &factory, &bars, &runner)?;
     bars.evolution.bar.finish_and_clear();
     bars.trainings.0.finish_and_clear();
     for op in &results.operators {
