@@ -561,7 +561,9 @@ fn evolve_with_a_random_weights_model_rejects_garbage_and_evaluates_grammar_forc
         assert_eq!(child["operator"], "llm");
         assert!(child["fitness"].is_null() && child["stage1"].is_null());
     }
-    for c in run.calls.iter().filter(|c| c.outcome == Outcome::Truncated) {
+    // the pre-flight probe asks for 1 token and is never retried
+    let answers = run.calls.iter().filter(|c| c.role != "preflight");
+    for c in answers.filter(|c| c.outcome == Outcome::Truncated) {
         assert_eq!(c.finish_reason.as_deref(), Some("length"));
         match c.attempt {
             1 => assert!(
