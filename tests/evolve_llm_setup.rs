@@ -442,3 +442,52 @@ fn a_server_failing_mid_run_stops_it_at_its_checkpoint_and_resume_follows_the_se
     }
     let _ = std::fs::remove_dir_all(root);
 }
+
+#[test]
+fn an_experiment_with_the_llm_operator_checks_the_setup_before_training() {
+    let dir = scratch("experiment");
+    let url = format!("http://127.0.0.1:{}/v1", closed_port());
+    let out_dir = dir.join("exp");
+    let t0 = Instant::now();
+    let out = Command::new(env!("CARGO_BIN_EXE_morphogen"))
+        .args([
+            "experiment",
+            "hopper",
+            "--operators",
+            "builtin,llm",
+            "--model",
+            "m",
+            "--llm-url",
+        ])
+        .arg(&url)
+        .args([
+            "--budget", "2", "--seeds", "2", "--steps", "512", "-q", "--out",
+        ])
+        .arg(&out_dir)
+        .env_remove("MORPHOGEN_API_KEY")
+        .env_remove("OPENAI_API_KEY")
+        .output()
+        .unwrap();
+    let seconds = t0.elapsed().as_secs_f64();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    let line = stderr
+        .lines()
+        .find(|l| l.starts_with("error:"))
+        .unwrap_or_else(|| panic!("no error line: {stderr}"));
+    assert!(
+        line.contains("LLM pre-flight") && line.contains("cannot reach the LLM server"),
+        "{line}"
+    );
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    for op in ["builtin", "llm"] {
+        let pi0 = out_dir.join(op).join("policies/pi0.ckpt");
+        assert!(
+            !pi0.exists(),
+            "{} was trained before the check",
+            pi0.display()
+        );
+    }
+    eprintln!("experiment stopped after {seconds:.2} s: {line}");
+    let _ = std::fs::remove_dir_all(dir);
+}

@@ -211,6 +211,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         Some(d) => setup::load_seeds(d)?,
         None => morphogen::assets::builtin_seeds(args.task),
     };
+    let seed_xmls: Vec<String> = seeds.iter().map(|s| s.xml.clone()).collect();
     let exe =
         std::env::current_exe().context("locating the morphogen binary for evaluation workers")?;
     // the built-in wiring (the LLM operators swapped in for `llm`), evaluating in worker
@@ -234,7 +235,11 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         let evaluator = setup::evaluator_with(config, worker, executor)?;
         let mut parts = setup::components(config, evaluator)?;
         if config.operator == OperatorKind::Llm {
-            evolution::llm_operators::install(config, dir, &mut parts)?;
+            // a broken LLM setup stops the experiment before any training, as in `evolve`
+            let handle = evolution::llm_operators::install(config, dir, &mut parts)?;
+            handle
+                .preflight(&seed_xmls, config.crossover_parents)
+                .map_err(|e| evolution::EvolutionError::Config(format!("LLM pre-flight: {e}")))?;
         }
         Ok(parts)
     };
