@@ -25,7 +25,7 @@ use slurm::slurm;
 const CONFIG: &str = r#"{
   "task": "hopper", "seed": 11, "islands": 2, "island_size": 2, "generations": 2, "offspring": 2,
   "migration": {"interval": 2, "rate": 0.5},
-  "fitness": {"pretrain_steps": 512, "finetune_steps": 256, "episodes": 1, "horizon": 100,
+  "fitness": {"proxy": "reuse", "pretrain_steps": 512, "finetune_steps": 256, "episodes": 1, "horizon": 100,
               "ppo": {"num_envs": 2, "num_steps": 128, "update_epochs": 2, "num_minibatches": 2}},
   "validation": {"stability_steps": 20},
   "evaluation": {"workers": 2, "timeout_seconds": 300}
