@@ -19,7 +19,7 @@ pub struct EpisodeResult {
     /// Final distance of the root from its start in the ground plane (m).
     pub distance: f64,
     /// Final signed displacement of the root along the task's forward direction (m): the
-    /// score (see [`physics::StepInfo::forward_displacement`]).
+    /// score (see [`tasks::StepInfo::forward_displacement`]).
     pub forward_displacement: f64,
     /// Control steps.
     pub length: usize,

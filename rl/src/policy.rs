@@ -411,7 +411,7 @@ impl Features {
 
     /// Writes the network input for `batch` samples stored one after another in `samples`
     /// into `out`: the samples themselves for the MLP, node-major rows for the graph network
-    /// (see [`graph_rows`]).
+    /// (see `graph_rows`).
     pub fn network_input(&self, samples: &[f32], batch: usize, out: &mut Vec<f32>) {
         match self.kind {
             PolicyKind::Mlp => {

@@ -88,7 +88,7 @@ pub struct OutputGrads {
 
 impl Net<'_> {
     /// Runs the network on `batch` samples. `x` is `[B, input]` for the MLP and node-major
-    /// `[N·B, input]` rows for the graph network ([`crate::policy::graph_rows`]). Results in
+    /// `[N·B, input]` rows for the graph network (`policy::graph_rows`). Results in
     /// `ws.mean`, `ws.log_std`, `ws.value` (those `heads` asks for).
     pub fn forward(&self, x: &[f32], batch: usize, heads: Heads, ws: &mut Workspace) {
         match &self.layout.nets {
