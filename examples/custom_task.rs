@@ -212,6 +212,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         offspring: 2,
         ..Default::default()
     };
+    // this evaluator is the two-stage (zero-shot, then improve the parent's gait) kind
+    config.fitness.proxy = evolution::config::ProxyKind::Reuse;
     config.fitness.finetune_steps = 6; // (1+1)-ES iterations in stage 2
     config.fitness.horizon = 100;
     config.evaluation.subprocess = false;

@@ -1,5 +1,6 @@
 //! Writes a task's calibration design set (seed designs + builtin-operator variants) as
-//! `*.xml` files: `cargo run --release --example design_set -- TASK N OUT_DIR`.
+//! `*.xml` files: `cargo run --release --example design_set -- TASK N OUT_DIR` (no arguments:
+//! two hopper variants into a temporary directory).
 
 use std::sync::Arc;
 
@@ -8,9 +9,14 @@ use evolution::operators::builtin::BuiltinOperator;
 use evolution::{EvolutionConfig, setup};
 
 fn main() -> anyhow::Result<()> {
-    let args: Vec<String> = std::env::args().skip(1).collect();
+    let mut args: Vec<String> = std::env::args().skip(1).collect();
+    if args.is_empty() {
+        // no arguments (as in CI): two hopper variants into a temporary directory
+        let tmp = std::env::temp_dir().join(format!("morphogen-design-set-{}", std::process::id()));
+        args = vec!["hopper".into(), "2".into(), tmp.display().to_string()];
+    }
     let [task, n, out] = args.as_slice() else {
-        anyhow::bail!("usage: design_set TASK N OUT_DIR");
+        anyhow::bail!("usage: design_set [TASK N OUT_DIR]");
     };
     let config = EvolutionConfig {
         task: task.parse()?,
