@@ -1,26 +1,16 @@
-//! Small rigid-body helpers on MJCF's conventions (quaternions `[w, x, y, z]`): rotation,
-//! composition, reflection. Kept here because the operators need only these few and no
-//! workspace crate exposes them on `mjcf`'s plain arrays.
+//! Small rigid-body helpers on MJCF's conventions (quaternions `[w, x, y, z]`) that the
+//! operators need: rotation and composition (`mjcf::math`'s formulas, by value), reflection.
 
 use mjcf::{Quat, Vec3};
 
-/// Hamilton product `a ⊗ b` (apply `b`, then `a`).
+/// Hamilton product `a ⊗ b` (apply `b`, then `a`), not normalised.
 pub fn quat_mul(a: Quat, b: Quat) -> Quat {
-    [
-        a[0] * b[0] - a[1] * b[1] - a[2] * b[2] - a[3] * b[3],
-        a[0] * b[1] + a[1] * b[0] + a[2] * b[3] - a[3] * b[2],
-        a[0] * b[2] - a[1] * b[3] + a[2] * b[0] + a[3] * b[1],
-        a[0] * b[3] + a[1] * b[2] - a[2] * b[1] + a[3] * b[0],
-    ]
+    mjcf::math::mul_quat_raw(&a, &b)
 }
 
 /// Rotates `v` by the unit quaternion `q`.
 pub fn rotate(q: Quat, v: Vec3) -> Vec3 {
-    let p = quat_mul(
-        quat_mul(q, [0.0, v[0], v[1], v[2]]),
-        [q[0], -q[1], -q[2], -q[3]],
-    );
-    [p[1], p[2], p[3]]
+    mjcf::math::rotate(&q, &v)
 }
 
 /// The rotation by `angle` (rad) about the unit `axis`.

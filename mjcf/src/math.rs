@@ -12,11 +12,13 @@ pub const EPS: f64 = 1e-14;
 pub const PI: f64 = std::f64::consts::PI;
 
 /// Dot product.
+#[inline]
 pub fn dot(a: &Vec3, b: &Vec3) -> f64 {
     a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 }
 
 /// Cross product `a × b`.
+#[inline]
 pub fn cross(a: &Vec3, b: &Vec3) -> Vec3 {
     [
         a[1] * b[2] - a[2] * b[1],
@@ -45,6 +47,7 @@ pub fn normalize<const N: usize>(v: &mut [f64; N]) -> f64 {
 }
 
 /// Row-major rotation matrix of a unit quaternion.
+#[inline]
 pub fn quat2mat(q: &Quat) -> [f64; 9] {
     if q[0] == 1.0 && q[1] == 0.0 && q[2] == 0.0 && q[3] == 0.0 {
         return [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0];
@@ -65,19 +68,26 @@ pub fn quat2mat(q: &Quat) -> [f64; 9] {
     ]
 }
 
-/// Quaternion product `a * b`, normalised.
-pub fn mul_quat(a: &Quat, b: &Quat) -> Quat {
-    let mut r = [
+/// Hamilton product `a ⊗ b` (apply `b`, then `a`), not normalised; [`mul_quat`] normalises.
+#[inline]
+pub fn mul_quat_raw(a: &Quat, b: &Quat) -> Quat {
+    [
         a[0] * b[0] - a[1] * b[1] - a[2] * b[2] - a[3] * b[3],
         a[0] * b[1] + a[1] * b[0] + a[2] * b[3] - a[3] * b[2],
         a[0] * b[2] - a[1] * b[3] + a[2] * b[0] + a[3] * b[1],
         a[0] * b[3] + a[1] * b[2] - a[2] * b[1] + a[3] * b[0],
-    ];
+    ]
+}
+
+/// Quaternion product `a * b`, normalised.
+pub fn mul_quat(a: &Quat, b: &Quat) -> Quat {
+    let mut r = mul_quat_raw(a, b);
     normalize(&mut r);
     r
 }
 
 /// `M v` for a row-major 3×3 matrix.
+#[inline]
 pub fn mat_vec(m: &[f64; 9], v: &Vec3) -> Vec3 {
     [
         m[0] * v[0] + m[1] * v[1] + m[2] * v[2],
@@ -87,6 +97,7 @@ pub fn mat_vec(m: &[f64; 9], v: &Vec3) -> Vec3 {
 }
 
 /// Rotates a vector by a unit quaternion.
+#[inline]
 pub fn rotate(q: &Quat, v: &Vec3) -> Vec3 {
     if v[0] == 0.0 && v[1] == 0.0 && v[2] == 0.0 {
         return [0.0; 3];
@@ -214,7 +225,13 @@ pub fn euler_to_quat(euler: &Vec3, seq: &[u8; 3]) -> Option<Quat> {
 /// Symmetric inertia `[xx, yy, zz, xy, xz, yz]` of principal moments `local` in a frame rotated
 /// by `q`.
 pub fn global_inertia(local: &Vec3, q: &Quat) -> [f64; 6] {
-    let m = quat2mat(q);
+    rotate_inertia(local, &quat2mat(q))
+}
+
+/// Symmetric inertia `[xx, yy, zz, xy, xz, yz]` of principal moments `local` in the frame of
+/// the row-major rotation matrix `m` (local → world): `m · diag(local) · mᵀ`.
+#[inline]
+pub fn rotate_inertia(local: &Vec3, m: &[f64; 9]) -> [f64; 6] {
     let t = [
         m[0] * local[0],
         m[3] * local[0],
@@ -252,7 +269,8 @@ fn transpose(m: &[f64; 9]) -> [f64; 9] {
     [m[0], m[3], m[6], m[1], m[4], m[7], m[2], m[5], m[8]]
 }
 
-fn mat_mul(a: &[f64; 9], b: &[f64; 9]) -> [f64; 9] {
+/// `a · b` for row-major 3×3 matrices.
+pub fn mat_mul(a: &[f64; 9], b: &[f64; 9]) -> [f64; 9] {
     let mut r = [0.0; 9];
     for i in 0..3 {
         for j in 0..3 {

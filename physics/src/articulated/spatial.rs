@@ -6,6 +6,8 @@
 //! the simulator on plain `[f64; N]` arrays stored in flat `Vec`s (no conversions, no
 //! aliasing rules to fight), and several functions must follow MuJoCo's exact conventions
 //! (e.g. normalising a zero vector to `x`, a zero rotation to the identity quaternion).
+//! The formulas the model compiler uses too (quaternion product, rotation, rotation matrix,
+//! rotated inertia) are `mjcf::math`'s; the functions here pass the arrays by value.
 
 /// A 3-vector.
 pub type V3 = [f64; 3];
@@ -58,11 +60,7 @@ pub fn dot3(a: V3, b: V3) -> f64 {
 /// Cross product `a × b`.
 #[inline(always)]
 pub fn cross3(a: V3, b: V3) -> V3 {
-    [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    ]
+    mjcf::math::cross(&a, &b)
 }
 
 /// Euclidean length.
@@ -90,11 +88,7 @@ pub fn normalize3(a: &mut V3) -> f64 {
 /// `m · v`.
 #[inline(always)]
 pub fn mat_vec(m: &M3, v: V3) -> V3 {
-    [
-        m[0] * v[0] + m[1] * v[1] + m[2] * v[2],
-        m[3] * v[0] + m[4] * v[1] + m[5] * v[2],
-        m[6] * v[0] + m[7] * v[1] + m[8] * v[2],
-    ]
+    mjcf::math::mat_vec(m, &v)
 }
 
 /// `mᵀ · v`.
@@ -113,26 +107,12 @@ pub fn mat_col(m: &M3, k: usize) -> V3 {
     [m[k], m[k + 3], m[k + 6]]
 }
 
-/// `a · b`.
-pub fn mat_mul(a: &M3, b: &M3) -> M3 {
-    let mut r = [0.0; 9];
-    for i in 0..3 {
-        for j in 0..3 {
-            r[3 * i + j] = a[3 * i] * b[j] + a[3 * i + 1] * b[3 + j] + a[3 * i + 2] * b[6 + j];
-        }
-    }
-    r
-}
+pub use mjcf::math::mat_mul;
 
-/// Hamilton product `a ⊗ b`.
+/// Hamilton product `a ⊗ b` (not normalised).
 #[inline(always)]
 pub fn quat_mul(a: Q4, b: Q4) -> Q4 {
-    [
-        a[0] * b[0] - a[1] * b[1] - a[2] * b[2] - a[3] * b[3],
-        a[0] * b[1] + a[1] * b[0] + a[2] * b[3] - a[3] * b[2],
-        a[0] * b[2] - a[1] * b[3] + a[2] * b[0] + a[3] * b[1],
-        a[0] * b[3] + a[1] * b[2] - a[2] * b[1] + a[3] * b[0],
-    ]
+    mjcf::math::mul_quat_raw(&a, &b)
 }
 
 /// The conjugate (inverse of a unit quaternion).
@@ -144,22 +124,7 @@ pub fn quat_conj(q: Q4) -> Q4 {
 /// Rotates `v` by the unit quaternion `q`.
 #[inline(always)]
 pub fn quat_rot(q: Q4, v: V3) -> V3 {
-    if v[0] == 0.0 && v[1] == 0.0 && v[2] == 0.0 {
-        return [0.0; 3];
-    }
-    if q[0] == 1.0 && q[1] == 0.0 && q[2] == 0.0 && q[3] == 0.0 {
-        return v;
-    }
-    let t = [
-        q[0] * v[0] + q[2] * v[2] - q[3] * v[1],
-        q[0] * v[1] + q[3] * v[0] - q[1] * v[2],
-        q[0] * v[2] + q[1] * v[1] - q[2] * v[0],
-    ];
-    [
-        v[0] + 2.0 * (q[2] * t[2] - q[3] * t[1]),
-        v[1] + 2.0 * (q[3] * t[0] - q[1] * t[2]),
-        v[2] + 2.0 * (q[1] * t[1] - q[2] * t[0]),
-    ]
+    mjcf::math::rotate(&q, &v)
 }
 
 /// Normalises a quaternion in place; a (near-)zero quaternion becomes the identity.
@@ -188,25 +153,9 @@ pub fn quat_axis_angle(axis: V3, angle: f64) -> Q4 {
 }
 
 /// The rotation matrix of a unit quaternion.
+#[inline]
 pub fn quat_to_mat(q: Q4) -> M3 {
-    if q[0] == 1.0 && q[1] == 0.0 && q[2] == 0.0 && q[3] == 0.0 {
-        return EYE3;
-    }
-    let (q0, q1, q2, q3) = (q[0], q[1], q[2], q[3]);
-    let (q00, q01, q02, q03) = (q0 * q0, q0 * q1, q0 * q2, q0 * q3);
-    let (q11, q12, q13) = (q1 * q1, q1 * q2, q1 * q3);
-    let (q22, q23, q33) = (q2 * q2, q2 * q3, q3 * q3);
-    [
-        q00 + q11 - q22 - q33,
-        2.0 * (q12 - q03),
-        2.0 * (q13 + q02),
-        2.0 * (q12 + q03),
-        q00 - q11 + q22 - q33,
-        2.0 * (q23 - q01),
-        2.0 * (q13 - q02),
-        2.0 * (q23 + q01),
-        q00 - q11 - q22 + q33,
-    ]
+    mjcf::math::quat2mat(&q)
 }
 
 /// Integrates `q` by the body-frame angular velocity `vel` over `scale` seconds
@@ -305,23 +254,7 @@ pub fn inert_mul(i: &Inert, v: &V6) -> V6 {
 pub fn inert_com(inertia: V3, mat: &M3, dif: V3, mass: f64) -> Inert {
     let mut r = [0.0; 10];
     // rotational part: mat · diag(inertia) · matᵀ
-    let t = [
-        mat[0] * inertia[0],
-        mat[3] * inertia[0],
-        mat[6] * inertia[0],
-        mat[1] * inertia[1],
-        mat[4] * inertia[1],
-        mat[7] * inertia[1],
-        mat[2] * inertia[2],
-        mat[5] * inertia[2],
-        mat[8] * inertia[2],
-    ];
-    r[0] = mat[0] * t[0] + mat[1] * t[3] + mat[2] * t[6];
-    r[1] = mat[3] * t[1] + mat[4] * t[4] + mat[5] * t[7];
-    r[2] = mat[6] * t[2] + mat[7] * t[5] + mat[8] * t[8];
-    r[3] = mat[0] * t[1] + mat[1] * t[4] + mat[2] * t[7];
-    r[4] = mat[0] * t[2] + mat[1] * t[5] + mat[2] * t[8];
-    r[5] = mat[3] * t[2] + mat[4] * t[5] + mat[5] * t[8];
+    r[..6].copy_from_slice(&mjcf::math::rotate_inertia(&inertia, mat));
     // parallel-axis term
     r[0] += mass * (dif[1] * dif[1] + dif[2] * dif[2]);
     r[1] += mass * (dif[0] * dif[0] + dif[2] * dif[2]);
