@@ -21,7 +21,7 @@
 //! written is dropped and that generation is redone exactly.
 
 use std::collections::BTreeMap;
-use std::fs::{self, File, OpenOptions};
+use std::fs::{self, OpenOptions};
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
@@ -497,14 +497,7 @@ fn truncate(path: &Path, len: u64) -> Result<()> {
 
 /// Writes a file so that readers see either the old or the new content, never a mix.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
-    let tmp = path.with_extension("tmp");
-    {
-        let mut f = File::create(&tmp).map_err(|e| EvolutionError::io(&tmp, e))?;
-        f.write_all(bytes)
-            .map_err(|e| EvolutionError::io(&tmp, e))?;
-        f.sync_all().map_err(|e| EvolutionError::io(&tmp, e))?;
-    }
-    fs::rename(&tmp, path).map_err(|e| EvolutionError::io(path, e))
+    mjcf::fsio::write_atomic(path, bytes).map_err(|e| EvolutionError::io(path, e))
 }
 
 /// Everything a run directory holds, read without changing it ([`RunDir::read`]), and the

@@ -454,8 +454,7 @@ fn fc_one(
         message: e.to_string(),
     })?;
     let robot = RobotSetup::new(Arc::new(BuiltinTask::new(task, backend)), Arc::new(model));
-    let tmp = dir.with_extension(format!("tmp{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&tmp);
+    let tmp = mjcf::fsio::tmp_dir_beside(&dir);
     let summary = rl::train_run(
         &robot,
         Start::Fresh(PolicyKind::Mlp),
@@ -472,8 +471,7 @@ fn fc_one(
         source,
     })?;
     write_file(&tmp.join("robot.xml"), &design.xml)?;
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::rename(&tmp, &dir).map_err(|source| LabError::Io {
+    mjcf::fsio::replace_dir(&tmp, &dir).map_err(|source| LabError::Io {
         path: dir.clone(),
         source,
     })?;

@@ -14,6 +14,7 @@
 mod attrs;
 mod defaults;
 pub mod error;
+pub mod fsio;
 pub mod inertia;
 mod loader;
 pub mod math;

@@ -114,14 +114,11 @@ impl Checkpoint {
             })?;
         std::fs::rename(&tmp_w, &weights).map_err(io_err(&weights))?;
         let meta = dir.join(META_FILE);
-        let tmp_m = dir.join(format!("{META_FILE}.tmp"));
         let text = serde_json::to_string_pretty(&self.meta).map_err(|source| RlError::Json {
             path: meta.clone(),
             source,
         })?;
-        std::fs::write(&tmp_m, text).map_err(io_err(&tmp_m))?;
-        std::fs::rename(&tmp_m, &meta).map_err(io_err(&meta))?;
-        Ok(())
+        mjcf::fsio::write_atomic(&meta, text.as_bytes()).map_err(io_err(&meta))
     }
 
     /// Saves the checkpoint directory so that it appears complete or not at all: written
@@ -129,13 +126,9 @@ impl Checkpoint {
     /// leaves no half policy, and readers never see one).
     pub fn save_atomic(&self, dir: impl AsRef<Path>) -> Result<()> {
         let dir = dir.as_ref();
-        let tmp = dir.with_extension(format!("tmp{}", std::process::id()));
-        let _ = std::fs::remove_dir_all(&tmp);
+        let tmp = mjcf::fsio::tmp_dir_beside(dir);
         self.save(&tmp)?;
-        if dir.exists() {
-            std::fs::remove_dir_all(dir).map_err(io_err(dir))?;
-        }
-        std::fs::rename(&tmp, dir).map_err(io_err(dir))
+        mjcf::fsio::replace_dir(&tmp, dir).map_err(io_err(dir))
     }
 
     /// Reads only the metadata of the checkpoint in `dir`.
