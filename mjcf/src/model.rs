@@ -347,6 +347,38 @@ pub struct Geom {
     pub group: i32,
 }
 
+impl Geom {
+    /// A massless, unnamed geom of `kind` on `body` at `pos` (identity orientation) with
+    /// MuJoCo's default for every other attribute (the defaults documented on the fields).
+    pub fn new(kind: GeomKind, body: usize, size: Vec3, pos: Vec3) -> Geom {
+        Geom {
+            name: String::new(),
+            kind,
+            body,
+            size,
+            pos,
+            quat: QUAT_IDENTITY,
+            fromto: None,
+            mass: 0.0,
+            density: 1000.0,
+            friction: [1.0, 0.005, 0.0001],
+            contype: 1,
+            conaffinity: 1,
+            condim: 3,
+            priority: 0,
+            margin: 0.0,
+            gap: 0.0,
+            solref: DEFAULT_SOLREF,
+            solimp: DEFAULT_SOLIMP,
+            solmix: 1.0,
+            hfield: None,
+            rgba: [0.5, 0.5, 0.5, 1.0],
+            material: None,
+            group: 0,
+        }
+    }
+}
+
 /// A site (a named frame; no dynamics).
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Site {

@@ -195,28 +195,8 @@ fn world_box(template: &Geom, name: &str, pos: Vec3, size: Vec3) -> Geom {
 pub fn default_ground(kind: GeomKind, name: &str, pos: Vec3, size: Vec3) -> Geom {
     Geom {
         name: name.to_string(),
-        kind,
-        body: 0,
-        size,
-        pos,
-        quat: mjcf::QUAT_IDENTITY,
-        fromto: None,
-        mass: 0.0,
-        density: 1000.0,
-        friction: [1.0, 0.005, 0.0001],
-        contype: 1,
-        conaffinity: 1,
-        condim: 3,
-        priority: 0,
-        margin: 0.0,
-        gap: 0.0,
-        solref: mjcf::DEFAULT_SOLREF,
-        solimp: mjcf::DEFAULT_SOLIMP,
-        solmix: 1.0,
-        hfield: None,
         rgba: [0.8, 0.9, 0.8, 1.0],
-        material: None,
-        group: 0,
+        ..Geom::new(kind, 0, size, pos)
     }
 }
 

@@ -155,28 +155,7 @@ impl ModelBuilder {
         let g = self.model.geoms.len();
         self.model.geoms.push(Geom {
             name: format!("g{g}"),
-            kind,
-            body,
-            size,
-            pos,
-            quat: QUAT_IDENTITY,
-            fromto: None,
-            mass: 0.0,
-            density: 1000.0,
-            friction: [1.0, 0.005, 0.0001],
-            contype: 1,
-            conaffinity: 1,
-            condim: 3,
-            priority: 0,
-            margin: 0.0,
-            gap: 0.0,
-            solref: DEFAULT_SOLREF,
-            solimp: DEFAULT_SOLIMP,
-            solmix: 1.0,
-            hfield: None,
-            rgba: [0.5, 0.5, 0.5, 1.0],
-            material: None,
-            group: 0,
+            ..Geom::new(kind, body, size, pos)
         });
         self.model.bodies[body].geoms.push(g);
         g
