@@ -165,14 +165,7 @@ fn draw_lines(path: &Path, axes: &Axes, series: &[Series]) -> std::result::Resul
         }
     }
     if !series.is_empty() {
-        chart
-            .configure_series_labels()
-            .label_font((FAMILY, 14))
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .position(SeriesLabelPosition::LowerRight)
-            .draw()
-            .map_err(|e| e.to_string())?;
+        font::draw_legend(&mut chart, SeriesLabelPosition::LowerRight, 0.85)?;
     }
     root.present().map_err(|e| e.to_string())?;
     Ok(())
@@ -245,14 +238,7 @@ fn draw_scatter(
             .label(g.label.as_str())
             .legend(move |(x, y)| Circle::new((x + 8, y), 5, ShapeStyle::from(&c).filled()));
     }
-    chart
-        .configure_series_labels()
-        .label_font((FAMILY, 14))
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .position(SeriesLabelPosition::UpperLeft)
-        .draw()
-        .map_err(|e| e.to_string())?;
+    font::draw_legend(&mut chart, SeriesLabelPosition::UpperLeft, 0.85)?;
     root.present().map_err(|e| e.to_string())?;
     Ok(())
 }

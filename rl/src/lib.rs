@@ -12,6 +12,7 @@ pub mod checkpoint;
 pub mod config;
 pub mod error;
 pub mod evaluate;
+pub mod font;
 pub mod fused;
 pub mod init;
 pub mod kernel;

@@ -1,7 +1,5 @@
-//! Training logs: one CSV row per iteration (`metrics.csv`) and a PNG training curve.
-//!
-//! The PNG's text uses Inconsolata (SIL Open Font License 1.0), embedded from
-//! `assets/fonts/Inconsolata.otf`; its licence is in `assets/fonts/Inconsolata-COPYRIGHT.txt`.
+//! Training logs: one CSV row per iteration (`metrics.csv`) and a PNG training curve (in the
+//! embedded font of [`crate::font`]).
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -12,10 +10,7 @@ use crate::error::{Result, RlError};
 use crate::evaluate::EvalStats;
 use crate::trainer::IterationStats;
 
-/// The embedded font (OFL 1.0).
-static FONT: &[u8] = include_bytes!("../../assets/fonts/Inconsolata.otf");
-/// Family name the font is registered under.
-const FAMILY: &str = "inconsolata";
+use crate::font::{self, FAMILY};
 
 /// Columns of `metrics.csv`, in order.
 pub const CSV_HEADER: &str = "steps,iteration,episode_return,episode_distance,episode_length,\
@@ -126,9 +121,7 @@ pub fn plot_curve(rows: &[MetricsRow], title: &str, path: impl AsRef<Path>) -> R
 }
 
 fn draw(rows: &[MetricsRow], title: &str, path: &Path) -> std::result::Result<(), String> {
-    // Registering twice is harmless (the family is replaced by the same font).
-    plotters::style::register_font(FAMILY, FontStyle::Normal, FONT)
-        .map_err(|_| "the embedded font is invalid".to_string())?;
+    font::register()?;
     let train: Vec<(f64, f64)> = rows
         .iter()
         .filter(|r| r.stats.episode_return.is_finite())
@@ -178,14 +171,7 @@ fn draw(rows: &[MetricsRow], title: &str, path: &Path) -> std::result::Result<()
     chart
         .draw_series(eval.into_iter().map(|p| Circle::new(p, 3, RED.filled())))
         .map_err(|e| e.to_string())?;
-    chart
-        .configure_series_labels()
-        .label_font((FAMILY, 14))
-        .background_style(WHITE.mix(0.8))
-        .border_style(BLACK)
-        .position(SeriesLabelPosition::UpperLeft)
-        .draw()
-        .map_err(|e| e.to_string())?;
+    font::draw_legend(&mut chart, SeriesLabelPosition::UpperLeft, 0.8)?;
     root.present().map_err(|e| e.to_string())?;
     Ok(())
 }
