@@ -8,6 +8,7 @@
 
 use mjcf::{Model, math};
 use tasks::Trajectory;
+use tasks::trajectory::{BodyInfo, GeomInfo};
 
 /// A 3-vector.
 pub type V3 = [f64; 3];
@@ -117,29 +118,35 @@ pub fn body_color(i: usize) -> [f64; 3] {
     PALETTE[i % PALETTE.len()]
 }
 
+/// The scene's bodies and geoms of a trajectory's (or a model's) static geometry.
+fn scene_geometry(bodies: &[BodyInfo], geoms: &[GeomInfo]) -> (Vec<SceneBody>, Vec<SceneGeom>) {
+    let bodies = bodies
+        .iter()
+        .map(|b| SceneBody {
+            name: b.name.clone(),
+            parent: b.parent,
+        })
+        .collect();
+    let geoms = geoms
+        .iter()
+        .map(|g| SceneGeom {
+            body: g.body,
+            kind: g.kind.clone(),
+            size: g.size,
+            pos: g.pos,
+            quat: g.quat,
+            rgba: g.rgba,
+        })
+        .collect();
+    (bodies, geoms)
+}
+
 impl Scene {
     /// The model in its reference pose.
     pub fn from_model(model: &Model) -> Scene {
         let (pos, quat) = reference_pose(model);
-        let bodies = model.bodies[1..]
-            .iter()
-            .map(|b| SceneBody {
-                name: b.name.clone(),
-                parent: (b.parent != 0).then(|| b.parent - 1),
-            })
-            .collect();
-        let geoms = model
-            .geoms
-            .iter()
-            .map(|g| SceneGeom {
-                body: (g.body != 0).then(|| g.body - 1),
-                kind: g.kind.mjcf_name().to_string(),
-                size: g.size,
-                pos: g.pos,
-                quat: g.quat,
-                rgba: g.rgba,
-            })
-            .collect();
+        let (bodies, geoms) = tasks::trajectory::static_geometry(model);
+        let (bodies, geoms) = scene_geometry(&bodies, &geoms);
         let joints = model
             .joints
             .iter()
@@ -170,26 +177,7 @@ impl Scene {
     /// A recorded rollout: every state of every episode, at most `max_poses` of them (evenly
     /// thinned when there are more; the first and last state of each episode are kept).
     pub fn from_trajectory(traj: &Trajectory, max_poses: usize) -> Scene {
-        let bodies = traj
-            .bodies
-            .iter()
-            .map(|b| SceneBody {
-                name: b.name.clone(),
-                parent: b.parent,
-            })
-            .collect();
-        let geoms = traj
-            .geoms
-            .iter()
-            .map(|g| SceneGeom {
-                body: g.body,
-                kind: g.kind.clone(),
-                size: g.size,
-                pos: g.pos,
-                quat: g.quat,
-                rgba: g.rgba,
-            })
-            .collect();
+        let (bodies, geoms) = scene_geometry(&traj.bodies, &traj.geoms);
         let total: usize = traj.episodes.iter().map(|e| e.frames.len()).sum();
         let stride = total.div_ceil(max_poses.max(1)).max(1);
         let mut poses = Vec::new();

@@ -145,7 +145,8 @@ pub struct Trajectory {
     pub episodes: Vec<EpisodeTrace>,
 }
 
-fn static_geometry(model: &Model) -> (Vec<BodyInfo>, Vec<GeomInfo>) {
+/// The bodies (world excluded) and every geom of `model`, as a trajectory records them.
+pub fn static_geometry(model: &Model) -> (Vec<BodyInfo>, Vec<GeomInfo>) {
     let bodies = model.bodies[1..]
         .iter()
         .map(|b| BodyInfo {
