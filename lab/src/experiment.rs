@@ -307,20 +307,8 @@ fn evolve_one(
 }
 
 /// Runs the experiment on `task` into `out`, every operator starting from `seeds`; the final
-/// evaluations' training runs in this process.
+/// evaluations' training jobs run by `runner` (`Runner::Threads`: in this process).
 pub fn run_experiment(
-    task: TaskKind,
-    cfg: &ExperimentConfig,
-    out: &Path,
-    seeds: &[SeedDesign],
-    factory: &ComponentsFactory<'_>,
-    progress: &dyn ExperimentProgress,
-) -> Result<ExperimentResults> {
-    run_experiment_on(task, cfg, out, seeds, factory, progress, &Runner::Threads)
-}
-
-/// [`run_experiment`] with the final evaluations' training jobs run by `runner`.
-pub fn run_experiment_on(
     task: TaskKind,
     cfg: &ExperimentConfig,
     out: &Path,

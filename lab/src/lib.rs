@@ -21,7 +21,7 @@ pub mod rank;
 
 pub use calibrate::{CalibrateConfig, Calibration, run_calibration};
 pub use error::{LabError, Result};
-pub use experiment::{ExperimentConfig, run_experiment, run_experiment_on};
+pub use experiment::{ExperimentConfig, run_experiment};
 pub use final_eval::{
     FinalProgress, Runner, TrainWorkers, Training, evaluate_designs, evaluate_designs_on,
     run_final, run_final_on,

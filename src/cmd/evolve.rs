@@ -15,6 +15,8 @@ use evolution::resume::{self, Requested};
 use evolution::{Engine, EvolutionConfig, setup};
 use indicatif::ProgressBar;
 
+use super::evolution_args::wire;
+
 /// Arguments of `morphogen evolve` (boxed: they are many, and the command enum stays small).
 #[derive(clap::Args)]
 pub struct Args {
@@ -37,31 +39,15 @@ pub struct EvolveArgs {
     /// Variation operator: builtin (default), blind (NGE), rgs (random graph search) or llm.
     #[arg(long)]
     pub operator: Option<OperatorKind>,
-    /// Number of islands.
-    #[arg(long)]
-    pub islands: Option<usize>,
-    /// Individuals kept per island.
-    #[arg(long)]
-    pub island_size: Option<usize>,
+    /// Population and fitness budget.
+    #[command(flatten)]
+    pub shape: super::evolution_args::ShapeArgs,
     /// Generations after the seed generation (with --resume: continue up to this many).
     #[arg(long)]
     pub generations: Option<u32>,
-    /// Offspring per island per generation.
-    #[arg(long)]
-    pub offspring: Option<usize>,
-    /// Proxy fitness: reuse (π0 + fine-tuning, the paper's) or scratch (a fresh MLP per
-    /// candidate).
-    #[arg(long)]
-    pub proxy: Option<evolution::config::ProxyKind>,
-    /// PPO steps of stage 2 per candidate (fine-tuning π0, or training a fresh MLP).
-    #[arg(long)]
-    pub finetune_steps: Option<u64>,
     /// Evaluation episodes of the stage-2 score.
     #[arg(long)]
     pub episodes: Option<usize>,
-    /// PPO steps to train the base controller π0 on the seeds.
-    #[arg(long)]
-    pub pretrain_steps: Option<u64>,
     /// Parents of a crossover child (k ≥ 2; default 2).
     #[arg(long)]
     pub crossover_parents: Option<usize>,
@@ -199,11 +185,9 @@ fn config_from_args(args: &EvolveArgs) -> anyhow::Result<EvolutionConfig> {
             $(if let Some(v) = args.$flag.clone() { c.$($field).+ = v; })*
         };
     }
+    args.shape.apply(&mut c);
     set!(
-        operator => operator, islands => islands, island_size => island_size,
-        generations => generations, offspring => offspring, proxy => fitness.proxy,
-        finetune_steps => fitness.finetune_steps, episodes => fitness.episodes,
-        pretrain_steps => fitness.pretrain_steps,
+        operator => operator, generations => generations, episodes => fitness.episodes,
         stage1_threshold => fitness.stage1_threshold, seed => seed, backend => backend,
         workers => evaluation.workers, eval_timeout => evaluation.timeout_seconds,
         crossover_parents => crossover_parents, seed_perturbation => seed_perturbation,
@@ -238,12 +222,9 @@ fn resume_requests(args: &EvolveArgs) -> Vec<Requested> {
             $(if let Some(v) = &args.$flag { r.push(Requested::new($name, $path, v)); })*
         };
     }
+    r.extend(args.shape.requests());
     req!(
-        operator "--operator" => "operator", islands "--islands" => "islands",
-        island_size "--island-size" => "island_size", offspring "--offspring" => "offspring",
-        finetune_steps "--finetune-steps" => "fitness.finetune_steps",
-        pretrain_steps "--pretrain-steps" => "fitness.pretrain_steps",
-        stage1_threshold "--stage1-threshold" => "fitness.stage1_threshold",
+        operator "--operator" => "operator", stage1_threshold "--stage1-threshold" => "fitness.stage1_threshold",
         seed "--seed" => "seed", backend "--backend" => "backend",
         seeds_dir "--seeds-dir" => "seeds_dir", workers "--workers" => "evaluation.workers",
         eval_timeout "--eval-timeout" => "evaluation.timeout_seconds",
@@ -321,18 +302,6 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     }
     let exe =
         std::env::current_exe().context("locating the morphogen binary for evaluation workers")?;
-    let worker_for = |dir: &Path| {
-        let cfg = std::path::absolute(dir.join("config.json"))
-            .unwrap_or_else(|_| dir.join("config.json"));
-        Some((
-            exe.clone(),
-            vec![
-                "evolve".to_string(),
-                "--eval-worker".to_string(),
-                cfg.display().to_string(),
-            ],
-        ))
-    };
     // fail before a long run, not after it
     let mujoco_python = if args.verify_mujoco {
         if args.verify_episodes == 0 {
@@ -343,16 +312,14 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         None
     };
     let bar = Bar::new(args.quiet);
-    let mut llm = None;
-    let (mut engine, executor) = if let Some(dir) = &args.resume {
+    let (mut engine, executor, llm) = if let Some(dir) = &args.resume {
         let stored = resume_config(dir, &args)?;
-        let executor = setup::executor(&stored.evaluation, dir)?;
-        let evaluator = setup::evaluator_with(&stored, worker_for(dir), executor.clone())?;
-        let mut parts = setup::components(&stored, evaluator)?;
-        if stored.operator == OperatorKind::Llm {
-            llm = Some(evolution::llm_operators::install(&stored, dir, &mut parts)?);
-        }
-        (Engine::resume(dir, args.generations, parts)?, executor)
+        let w = wire(&stored, dir, &exe)?;
+        (
+            Engine::resume(dir, args.generations, w.parts)?,
+            w.executor,
+            w.llm,
+        )
     } else {
         let config = config_from_args(&args)?;
         let out = args.out.clone().unwrap_or_else(|| {
@@ -361,15 +328,8 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
                 config.task, config.operator, config.seed
             ))
         });
-        let executor = setup::executor(&config.evaluation, &out)?;
-        let evaluator = setup::evaluator_with(&config, worker_for(&out), executor.clone())?;
-        let mut parts = setup::components(&config, evaluator)?;
-        if config.operator == OperatorKind::Llm {
-            llm = Some(evolution::llm_operators::install(
-                &config, &out, &mut parts,
-            )?);
-        }
-        (Engine::create(config, &out, parts)?, executor)
+        let w = wire(&config, &out, &exe)?;
+        (Engine::create(config, &out, w.parts)?, w.executor, w.llm)
     };
     // the directory is this run's now: what an earlier engine of it left running goes first
     let stale = executor

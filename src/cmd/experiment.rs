@@ -41,25 +41,9 @@ pub struct Args {
     /// Evolution config as JSON (any subset of EvolutionConfig's fields; flags override it).
     #[arg(long)]
     pub config: Option<PathBuf>,
-    /// Number of islands.
-    #[arg(long)]
-    pub islands: Option<usize>,
-    /// Individuals kept per island.
-    #[arg(long)]
-    pub island_size: Option<usize>,
-    /// Offspring per island per generation.
-    #[arg(long)]
-    pub offspring: Option<usize>,
-    /// Proxy fitness: reuse (π0 + fine-tuning, the paper's) or scratch (a fresh MLP per
-    /// candidate).
-    #[arg(long)]
-    pub proxy: Option<evolution::config::ProxyKind>,
-    /// PPO steps of stage 2 per candidate (fine-tuning π0, or training a fresh MLP).
-    #[arg(long)]
-    pub finetune_steps: Option<u64>,
-    /// PPO steps to train π0 on the seed designs.
-    #[arg(long)]
-    pub pretrain_steps: Option<u64>,
+    /// Population and fitness budget.
+    #[command(flatten)]
+    pub shape: super::evolution_args::ShapeArgs,
     /// Directory of seed designs (`*.xml`) replacing the built-in ones of the task (`evolve`
     /// calls it `--seeds`; here `--seeds` is the number of training seeds).
     #[arg(long = "seeds-dir", value_name = "DIR")]
@@ -158,16 +142,10 @@ fn base_config(args: &Args) -> anyhow::Result<EvolutionConfig> {
     };
     c.task = args.task.into();
     c.seed = args.seed;
-    macro_rules! set {
-        ($($flag:ident => $($field:ident).+),* $(,)?) => {
-            $(if let Some(v) = args.$flag.clone() { c.$($field).+ = v; })*
-        };
+    args.shape.apply(&mut c);
+    if let Some(w) = args.workers {
+        c.evaluation.workers = w;
     }
-    set!(
-        islands => islands, island_size => island_size, offspring => offspring,
-        proxy => fitness.proxy, finetune_steps => fitness.finetune_steps,
-        pretrain_steps => fitness.pretrain_steps, workers => evaluation.workers,
-    );
     args.llm.apply(&mut c.llm);
     args.executor.apply(&mut c.evaluation);
     c.validate()?;
@@ -217,31 +195,18 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     // the built-in wiring (the LLM operators swapped in for `llm`), evaluating in worker
     // processes of this binary
     let factory = |config: &EvolutionConfig, dir: &Path| {
-        let cfg_path = std::path::absolute(dir.join("config.json"))
-            .unwrap_or_else(|_| dir.join("config.json"));
-        let worker = Some((
-            exe.clone(),
-            vec![
-                "evolve".to_string(),
-                "--eval-worker".to_string(),
-                cfg_path.display().to_string(),
-            ],
-        ));
-        let executor = setup::executor(&config.evaluation, dir)?;
+        let w = super::evolution_args::wire(config, dir, &exe)?;
         // the experiment's own directory: jobs of it still running are an earlier engine's
-        executor.cancel_stale().map_err(|e| {
+        w.executor.cancel_stale().map_err(|e| {
             evolution::EvolutionError::Config(format!("cancelling stale jobs: {e}"))
         })?;
-        let evaluator = setup::evaluator_with(config, worker, executor)?;
-        let mut parts = setup::components(config, evaluator)?;
-        if config.operator == OperatorKind::Llm {
+        if let Some(handle) = &w.llm {
             // a broken LLM setup stops the experiment before any training, as in `evolve`
-            let handle = evolution::llm_operators::install(config, dir, &mut parts)?;
             handle
                 .preflight(&seed_xmls, config.crossover_parents)
                 .map_err(|e| evolution::EvolutionError::Config(format!("LLM pre-flight: {e}")))?;
         }
-        Ok(parts)
+        Ok(w.parts)
     };
     let evo_bar = super::progress_bar(args.quiet, 0, super::EVALUATIONS_BAR);
     let bars = Bars {
@@ -256,7 +221,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let trainer = (cfg.evolution.evaluation.executor != ExecutorKind::Local)
         .then_some(&cfg.evolution.evaluation);
     let runner = super::executor_args::train_runner(trainer, &out)?;
-    let results = lab::run_experiment_on(args.task, &cfg, &out, &seeds, &factory, &bars, &runner)?;
+    let results = lab::run_experiment(args.task, &cfg, &out, &seeds, &factory, &bars, &runner)?;
     bars.evolution.bar.finish_and_clear();
     bars.trainings.0.finish_and_clear();
     for op in &results.operators {

@@ -1,5 +1,6 @@
-//! One module per subcommand; each exposes `Args` (clap) and `run`. `llm_args` and
-//! `executor_args` hold the LLM and executor flags `evolve` and `experiment` share.
+//! One module per subcommand; each exposes `Args` (clap) and `run`. `llm_args`,
+//! `executor_args` and `evolution_args` hold the flags (and the engine wiring) `evolve` and
+//! `experiment` share.
 
 pub mod bench;
 pub mod calibrate;
@@ -8,6 +9,7 @@ pub mod check;
 pub mod crosscheck;
 pub mod diversity;
 pub mod eval;
+pub mod evolution_args;
 pub mod evolve;
 pub mod executor_args;
 pub mod experiment;
