@@ -7,11 +7,7 @@ use std::process::{Command, Output};
 use std::time::SystemTime;
 
 fn scratch(name: &str) -> PathBuf {
-    let dir =
-        std::env::temp_dir().join(format!("morphogen-calibrate-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
+    testkit::scratch_dir("calibrate", name)
 }
 
 fn s(p: &Path) -> &str {
@@ -50,14 +46,7 @@ fn calibrate(out: &Path, config: &Path, extra: &[&str]) -> Output {
 }
 
 fn ok(out: &Output) -> serde_json::Value {
-    assert!(
-        out.status.success(),
-        "exit {:?}\nstdout: {}\nstderr: {}",
-        out.status,
-        String::from_utf8_lossy(&out.stdout),
-        String::from_utf8_lossy(&out.stderr)
-    );
-    serde_json::from_slice(&out.stdout).expect("--json prints JSON")
+    serde_json::from_str(&testkit::succeeded(out)).expect("--json prints JSON")
 }
 
 /// Every FC run's summary in a cache, with its modification time.
@@ -81,16 +70,7 @@ fn calibrate_scores_the_design_set_and_reuses_its_fc_cache() {
     let first = dir.join("first");
     let j = ok(&calibrate(&first, &config, &["--finetune-steps", "256"]));
     let seeds =
-        std::fs::read_dir(Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/seeds/hopper"))
-            .unwrap()
-            .filter(|e| {
-                e.as_ref()
-                    .unwrap()
-                    .path()
-                    .extension()
-                    .is_some_and(|x| x == "xml")
-            })
-            .count();
+        testkit::count_xml(&Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/seeds/hopper"));
     assert_eq!(j["task"], "hopper");
     assert_eq!(j["designs"].as_u64().unwrap() as usize, seeds + 1);
     for key in ["spearman", "kendall", "ceiling"] {

@@ -58,13 +58,7 @@ const FAILURE_PREFIXES: &[&str] = &[
 ];
 
 fn scratch(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!(
-        "morphogen-evolve-llm-{name}-{}",
-        std::process::id()
-    ));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
+    testkit::scratch_dir("evolve-llm", name)
 }
 
 /// `MINI_HOPPER` with `{name}`, then the given placeholders filled in.

@@ -30,10 +30,7 @@ use common::random_gguf;
 use llm::local_server::{LocalServer, LocalServerConfig};
 
 fn scratch(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("morphogen-preflight-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
+    testkit::scratch_dir("preflight", name)
 }
 
 /// `evolve hopper --operator llm` against `url` with `model`, into `dir`; the output and the

@@ -5,9 +5,13 @@
 //! `--resume` ends with exactly the candidates and final population of an uninterrupted run
 //! with the same seed, and never re-adds the seed designs.
 
+mod common;
+
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
+
+use common::candidates;
 
 const CONFIG: &str = r#"{
   "task": "hopper", "seed": 5, "islands": 2, "island_size": 3, "generations": 4, "offspring": 2,
@@ -27,10 +31,7 @@ fn seeds() -> PathBuf {
 }
 
 fn scratch(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("morphogen-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
+    testkit::scratch_dir("evolve-resume", name)
 }
 
 fn evolve(out: &Path, config: &Path, pi0: Option<&Path>) -> Command {
@@ -46,20 +47,6 @@ fn evolve(out: &Path, config: &Path, pi0: Option<&Path>) -> Command {
         c.arg("--pi0").arg(p);
     }
     c
-}
-
-/// Every candidate without its wall-clock timings, in file order.
-fn candidates(dir: &Path) -> Vec<serde_json::Value> {
-    std::fs::read_to_string(dir.join("individuals.jsonl"))
-        .unwrap()
-        .lines()
-        .map(|l| {
-            let mut v: serde_json::Value = serde_json::from_str(l).unwrap();
-            v["timings"] = serde_json::Value::Null;
-            v["seconds"] = serde_json::Value::Null;
-            v
-        })
-        .collect()
 }
 
 fn population(dir: &Path) -> Vec<(u64, String, f64)> {

@@ -11,6 +11,7 @@
 //! and passes, except under CI, where it fails. The tests share one 2-CPU node and run one at
 //! a time.
 
+mod common;
 mod slurm;
 
 use std::path::{Path, PathBuf};
@@ -18,6 +19,7 @@ use std::process::{Child, Command, Stdio};
 use std::sync::{Mutex, MutexGuard, OnceLock};
 use std::time::{Duration, Instant};
 
+use common::candidates;
 use evolution::evaluate::slurm::{JobRecord, run_id};
 use slurm::slurm;
 
@@ -42,11 +44,7 @@ fn bin() -> &'static str {
 }
 
 fn scratch(name: &str) -> PathBuf {
-    // under the target directory's parent of temp: one filesystem the "compute node" shares
-    let d = std::env::temp_dir().join(format!("morphogen-slurm-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
+    testkit::scratch_dir("slurm", name)
 }
 
 fn seeds() -> PathBuf {
@@ -68,27 +66,7 @@ fn evolve(out: &Path, config: &Path, extra: &[&str]) -> Command {
 }
 
 fn ok(out: std::process::Output) -> String {
-    assert!(
-        out.status.success(),
-        "{}\n{}",
-        String::from_utf8_lossy(&out.stdout),
-        String::from_utf8_lossy(&out.stderr)
-    );
-    String::from_utf8_lossy(&out.stdout).into_owned()
-}
-
-/// Every candidate without its wall-clock timings, in file order.
-fn candidates(dir: &Path) -> Vec<serde_json::Value> {
-    std::fs::read_to_string(dir.join("individuals.jsonl"))
-        .unwrap()
-        .lines()
-        .map(|l| {
-            let mut v: serde_json::Value = serde_json::from_str(l).unwrap();
-            v["timings"] = serde_json::Value::Null;
-            v["seconds"] = serde_json::Value::Null;
-            v
-        })
-        .collect()
+    testkit::succeeded(&out)
 }
 
 fn same_candidates(a: &Path, b: &Path) {

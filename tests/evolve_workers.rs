@@ -20,10 +20,7 @@ const CONFIG: &str = r#"{
 }"#;
 
 fn scratch(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("morphogen-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
+    testkit::scratch_dir("workers", name)
 }
 
 /// Starts `evolve` on CONFIG in its own process group (as a shell starts a foreground job).

@@ -15,10 +15,7 @@ fn python() -> Option<PathBuf> {
 }
 
 fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("morphogen-replay-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
+    testkit::scratch_dir("replay", name)
 }
 
 fn morphogen(args: &[&str], python: Option<&Path>) -> Output {
@@ -32,14 +29,7 @@ fn morphogen(args: &[&str], python: Option<&Path>) -> Output {
 }
 
 fn ok(out: &Output) -> String {
-    assert!(
-        out.status.success(),
-        "exit {:?}\nstdout: {}\nstderr: {}",
-        out.status,
-        String::from_utf8_lossy(&out.stdout),
-        String::from_utf8_lossy(&out.stderr)
-    );
-    String::from_utf8_lossy(&out.stdout).into_owned()
+    testkit::succeeded(out)
 }
 
 fn train_tiny_hopper(dir: &Path) -> PathBuf {

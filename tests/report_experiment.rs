@@ -103,16 +103,7 @@ fn experiment_final_report_and_view_on_a_real_run() {
     let exp = json(&out.join("experiment.json"));
     let ops = exp["operators"].as_array().unwrap();
     assert_eq!(ops.len(), 3);
-    let n_seeds = std::fs::read_dir(repo().join("assets/seeds/hopper"))
-        .unwrap()
-        .filter(|e| {
-            e.as_ref()
-                .unwrap()
-                .path()
-                .extension()
-                .is_some_and(|x| x == "xml")
-        })
-        .count();
+    let n_seeds = testkit::count_xml(&repo().join("assets/seeds/hopper"));
     assert_eq!(exp["seeds"]["designs"].as_array().unwrap().len(), n_seeds);
     for (op, name) in ops.iter().zip(OPERATORS) {
         assert_eq!(op["operator"], name);

@@ -13,9 +13,7 @@ fn repo(rel: &str) -> PathBuf {
 }
 
 fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("morphogen-rollout-{}-{name}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
+    testkit::scratch_dir("rollout", name)
 }
 
 fn rollout(args: &[&str]) -> std::process::Output {

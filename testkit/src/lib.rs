@@ -30,9 +30,15 @@
 //! };
 //! ```
 //!
+//! The command-line tests also share [`scratch_dir`], [`succeeded`] and [`count_xml`].
+//!
 //! The variables read here: `CI`, `MORPHOGEN_PYTHON` (a Python with the packages a test needs),
 //! `MORPHOGEN_SMOLLM2_GGUF`, `MORPHOGEN_CHROMIUM` (the browser; `none` hides it),
 //! `MORPHOGEN_SLURM` (set by `tests/slurm/setup.sh` when its cluster is up), `PATH`.
+
+mod cli;
+
+pub use cli::{count_xml, scratch_dir, succeeded};
 
 use std::io::Write as _;
 use std::path::{Path, PathBuf};

@@ -1,5 +1,6 @@
-//! What the binary's LLM tests share: whether they run under CI (where a missing outside
-//! program is a failure, not a `SKIPPED`), and the random-weights model they serve.
+//! What the binary's tests share: whether they run under CI (where a missing outside program
+//! is a failure, not a `SKIPPED`), the random-weights model the LLM tests serve, and a run
+//! directory's candidates compared across runs.
 
 #![allow(dead_code)]
 
@@ -24,4 +25,18 @@ pub fn random_gguf(python: &Path, dir: &Path) -> PathBuf {
             p
         }
     }
+}
+
+/// Every candidate of the run in `dir` without its wall-clock timings, in file order.
+pub fn candidates(dir: &Path) -> Vec<serde_json::Value> {
+    std::fs::read_to_string(dir.join("individuals.jsonl"))
+        .unwrap()
+        .lines()
+        .map(|l| {
+            let mut v: serde_json::Value = serde_json::from_str(l).unwrap();
+            v["timings"] = serde_json::Value::Null;
+            v["seconds"] = serde_json::Value::Null;
+            v
+        })
+        .collect()
 }
