@@ -22,7 +22,7 @@ use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex};
 
 use evolution::RunData;
-use evolution::evaluate::executor::{Executor, Job, run_batch};
+use evolution::evaluate::executor::{Executor, Job, JobError, run_batch};
 use evolution::evaluate::process::WorkerCommand;
 use evolution::rundir::{safe_name, seed_name};
 use physics::Backend;
@@ -471,7 +471,7 @@ impl Batch<'_> {
                 })
             })
             .collect::<Result<_>>()?;
-        let done = |k: usize, answer: &std::result::Result<String, String>| {
+        let done = |k: usize, answer: &std::result::Result<String, JobError>| {
             if let Ok(Ok(run)) = decode_training(answer.clone()) {
                 let (design, seed, _, _) = self.job(k);
                 self.progress.job_done(&design.label, seed, &run);
@@ -497,7 +497,7 @@ impl Batch<'_> {
 }
 
 /// A worker's answer to a training job.
-fn decode_training(answer: std::result::Result<String, String>) -> Result<TrainAnswer> {
+fn decode_training(answer: std::result::Result<String, JobError>) -> Result<TrainAnswer> {
     let text = answer.map_err(|e| LabError::Config(format!("training job: {e}")))?;
     serde_json::from_str(&text)
         .map_err(|e| LabError::Config(format!("training worker answer is not valid: {e}")))

@@ -28,12 +28,38 @@ pub struct Job<'a> {
     pub timeout: Option<Duration>,
 }
 
+/// Why a job gave no answer, or why a run's stale jobs could not be cancelled.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum JobError {
+    /// The worker process could not be started or talked to.
+    #[error("{0}")]
+    Process(String),
+    /// The job ran past its wall-clock budget and was killed.
+    #[error("the job exceeded its wall-clock budget of {seconds:.0} s and was killed")]
+    Timeout {
+        /// The budget (s).
+        seconds: f64,
+    },
+    /// The worker exited without an answer (its exit status and the end of its stderr).
+    #[error("{0}")]
+    Worker(String),
+    /// A cluster job (after its retry) or cluster command failed: Slurm's account of it.
+    #[error("{0}")]
+    Cluster(String),
+    /// Running the job panicked.
+    #[error("job panicked: {0}")]
+    Panicked(String),
+    /// No answer came back for the job.
+    #[error("no answer")]
+    NoAnswer,
+}
+
 /// Runs worker jobs somewhere.
 pub trait Executor: Send + Sync + std::fmt::Debug {
     /// Runs one job while `concurrent` jobs (this one included) run at once: its stdout when
     /// it exited 0 with an answer, else why not (the executor's retries included). A local
     /// job gets cores ÷ `concurrent` threads.
-    fn run(&self, job: &Job<'_>, concurrent: usize) -> Result<String, String>;
+    fn run(&self, job: &Job<'_>, concurrent: usize) -> Result<String, JobError>;
 
     /// Jobs at once for a batch of `n` when `workers` were asked for (0: this executor's
     /// default).
@@ -41,7 +67,7 @@ pub trait Executor: Send + Sync + std::fmt::Debug {
 
     /// Cancels what an earlier engine of the same run left running (cluster jobs of a killed
     /// engine) before new jobs start; the names cancelled.
-    fn cancel_stale(&self) -> Result<Vec<String>, String> {
+    fn cancel_stale(&self) -> Result<Vec<String>, JobError> {
         Ok(Vec::new())
     }
 }
@@ -53,8 +79,8 @@ pub fn run_batch(
     executor: &dyn Executor,
     jobs: &[Job<'_>],
     workers: usize,
-    done: &(dyn Fn(usize, &Result<String, String>) + Sync),
-) -> Vec<Result<String, String>> {
+    done: &(dyn Fn(usize, &Result<String, JobError>) + Sync),
+) -> Vec<Result<String, JobError>> {
     let n = executor.parallelism(jobs.len(), workers).max(1);
     let run = || {
         jobs.par_iter()
@@ -62,7 +88,7 @@ pub fn run_batch(
             .with_max_len(1)
             .map(|(i, job)| {
                 let r = std::panic::catch_unwind(AssertUnwindSafe(|| executor.run(job, n)))
-                    .unwrap_or_else(|panic| Err(format!("job panicked: {}", panic_text(&panic))));
+                    .unwrap_or_else(|panic| Err(JobError::Panicked(panic_text(&panic))));
                 done(i, &r);
                 r
             })
@@ -89,28 +115,29 @@ pub fn panic_text(panic: &Box<dyn std::any::Any + Send>) -> String {
 pub struct LocalExecutor;
 
 impl Executor for LocalExecutor {
-    fn run(&self, job: &Job<'_>, concurrent: usize) -> Result<String, String> {
+    fn run(&self, job: &Job<'_>, concurrent: usize) -> Result<String, JobError> {
         let worker = WorkerCommand {
             threads: Some(process::threads_per_worker(concurrent)),
             ..job.worker.clone()
         };
-        let done = process::run(&worker, &job.input, job.timeout)?;
+        let done = process::run(&worker, &job.input, job.timeout).map_err(JobError::Process)?;
         match done.status {
-            None => Err(format!(
-                "the job exceeded its wall-clock budget of {:.0} s and was killed",
-                job.timeout.map_or(0.0, |t| t.as_secs_f64())
-            )),
-            Some(s) if !s.success() && done.stdout.trim().is_empty() => Err(format!(
-                "worker process failed ({s}){}",
-                if done.stderr.trim().is_empty() {
-                    String::new()
-                } else {
-                    format!(": {}", done.stderr_tail(5))
-                }
-            )),
-            Some(s) if done.stdout.trim().is_empty() => {
-                Err(format!("worker process ({s}) gave no answer"))
+            None => Err(JobError::Timeout {
+                seconds: job.timeout.map_or(0.0, |t| t.as_secs_f64()),
+            }),
+            Some(s) if !s.success() && done.stdout.trim().is_empty() => {
+                Err(JobError::Worker(format!(
+                    "worker process failed ({s}){}",
+                    if done.stderr.trim().is_empty() {
+                        String::new()
+                    } else {
+                        format!(": {}", done.stderr_tail(5))
+                    }
+                )))
             }
+            Some(s) if done.stdout.trim().is_empty() => Err(JobError::Worker(format!(
+                "worker process ({s}) gave no answer"
+            ))),
             Some(_) => Ok(done.stdout),
         }
     }
@@ -127,8 +154,9 @@ impl Executor for LocalExecutor {
 
 impl Executor for SlurmExecutor {
     /// Threads are the job's `--cpus-per-task`, wherever it runs.
-    fn run(&self, job: &Job<'_>, _concurrent: usize) -> Result<String, String> {
+    fn run(&self, job: &Job<'_>, _concurrent: usize) -> Result<String, JobError> {
         self.run_job(job.worker, &job.name, &job.input, job.timeout)
+            .map_err(JobError::Cluster)
     }
 
     /// Every job of the batch at once unless `workers` limits it: Slurm queues what does not
@@ -141,7 +169,8 @@ impl Executor for SlurmExecutor {
         }
     }
 
-    fn cancel_stale(&self) -> Result<Vec<String>, String> {
+    fn cancel_stale(&self) -> Result<Vec<String>, JobError> {
         self.cancel_run("left running by an earlier engine of this run; cancelled on start")
+            .map_err(JobError::Cluster)
     }
 }

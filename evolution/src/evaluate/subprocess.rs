@@ -10,7 +10,7 @@ use std::path::PathBuf;
 use std::sync::Arc;
 use std::time::Duration;
 
-use super::executor::{Executor, Job, LocalExecutor, run_batch};
+use super::executor::{Executor, Job, JobError, LocalExecutor, run_batch};
 use super::process::WorkerCommand;
 use super::worker::{WorkerRequest, WorkerResponse};
 use super::{EvalRequest, EvalResult, Evaluator, PretrainError, PretrainRequest};
@@ -67,9 +67,9 @@ impl SubprocessEvaluator {
 }
 
 /// The evaluation result in a worker's answer.
-fn decode_evaluation(answer: Result<String, String>) -> EvalResult {
+fn decode_evaluation(answer: Result<String, JobError>) -> EvalResult {
     match answer {
-        Err(e) => EvalResult::failed(e),
+        Err(e) => EvalResult::failed(e.to_string()),
         Ok(text) => match serde_json::from_str::<WorkerResponse>(&text) {
             Ok(WorkerResponse::Evaluate(r)) => *r,
             Ok(WorkerResponse::Pretrain { .. }) => {
@@ -89,7 +89,10 @@ impl Evaluator for SubprocessEvaluator {
                 self.pretrain_timeout,
             )
             .map_err(PretrainError::Worker)?;
-        let text = self.executor.run(&job, 1).map_err(PretrainError::Worker)?;
+        let text = self
+            .executor
+            .run(&job, 1)
+            .map_err(|e| PretrainError::Worker(e.to_string()))?;
         match serde_json::from_str::<WorkerResponse>(&text) {
             Ok(WorkerResponse::Pretrain { result }) => result.map_err(PretrainError::Worker),
             Ok(WorkerResponse::Evaluate(r)) => Err(PretrainError::Worker(
@@ -105,6 +108,7 @@ impl Evaluator for SubprocessEvaluator {
     fn evaluate(&self, req: &EvalRequest) -> EvalResult {
         decode_evaluation(
             self.evaluation_job(req)
+                .map_err(JobError::Process)
                 .and_then(|job| self.executor.run(&job, 1)),
         )
     }
@@ -125,7 +129,7 @@ impl Evaluator for SubprocessEvaluator {
             .enumerate()
             .filter_map(|(i, j)| j.as_ref().ok().map(|j| (i, j.clone())))
             .unzip();
-        let job_done = |k: usize, answer: &Result<String, String>| {
+        let job_done = |k: usize, answer: &Result<String, JobError>| {
             done(index[k], &decode_evaluation(answer.clone()));
         };
         let mut answers =
@@ -133,9 +137,7 @@ impl Evaluator for SubprocessEvaluator {
         jobs.into_iter()
             .enumerate()
             .map(|(i, j)| match j {
-                Ok(_) => {
-                    decode_evaluation(answers.next().unwrap_or_else(|| Err("no answer".into())))
-                }
+                Ok(_) => decode_evaluation(answers.next().unwrap_or(Err(JobError::NoAnswer))),
                 Err(e) => {
                     let r = EvalResult::failed(e);
                     done(i, &r);
