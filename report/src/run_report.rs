@@ -255,6 +255,32 @@ pub fn write_report(run_dir: &Path, opts: &ReportOptions) -> Result<ReportSummar
     let final_dir = finals_dir(run_dir, opts.finals.as_deref());
     crate::error::create_dir(&out)?;
     let mut files = Vec::new();
+    let mut md = summary_section(&run);
+    md.push_str(&curves_section(&run, &out, &mut files)?);
+    md.push_str(&designs_section(&run, opts.top, &out, &mut files)?);
+    md.push_str(&finals_section(final_dir.as_deref(), &out, &mut files)?);
+    md.push_str(&mujoco_section(run_dir)?);
+    md.push_str(&diversity_section(&run, opts)?);
+    md.push_str("## Operators\n\n");
+    md.push_str(&edits_table(&run));
+    md.push_str("\n### Rejections\n\n");
+    md.push_str(&rejections_table(&run));
+    md.push('\n');
+    if opts.viewer {
+        md.push_str(&viewer_section(run_dir, opts, final_dir, &out, &mut files)?);
+    }
+    let md_path = out.join("report.md");
+    write_file(&md_path, md)?;
+    files.push(md_path.clone());
+    Ok(ReportSummary {
+        dir: out,
+        markdown: md_path,
+        files,
+    })
+}
+
+/// The title and the run's size and cost.
+fn summary_section(run: &RunData) -> String {
     let mut md = format!(
         "# Run report: {} — {} operator, seed {}\n\n",
         run.config.task, run.config.operator, run.config.seed
@@ -280,42 +306,56 @@ pub fn write_report(run_dir: &Path, opts: &ReportOptions) -> Result<ReportSummar
         progress.map_or("–".into(), |p| p.evaluations.to_string()),
         cpu
     ));
+    md
+}
 
-    // fitness and diversity over generations
-    if !run.generations.is_empty() {
-        let path = out.join("fitness.png");
-        line_plot(
-            &path,
-            &Axes {
-                title: format!(
-                    "{} · {} · proxy fitness per generation (solid best, dashed mean)",
-                    run.config.task, run.config.operator
-                ),
-                x: "generation".into(),
-                y: "proxy fitness: distance (m)".into(),
-            },
-            &fitness_series(&run.generations),
-        )?;
-        files.push(path);
-        let path = out.join("diversity.png");
-        line_plot(
-            &path,
-            &Axes {
-                title: format!(
-                    "{} · {} · island diversity (mean pairwise normalised kinematic TED)",
-                    run.config.task, run.config.operator
-                ),
-                x: "generation".into(),
-                y: "diversity".into(),
-            },
-            &diversity_series(&run.generations),
-        )?;
-        files.push(path);
-        md.push_str("## Fitness and diversity\n\n![fitness](fitness.png)\n\n![diversity](diversity.png)\n\n");
+/// Fitness and diversity over generations (two plots), if any generation ran.
+fn curves_section(run: &RunData, out: &Path, files: &mut Vec<PathBuf>) -> Result<String> {
+    if run.generations.is_empty() {
+        return Ok(String::new());
     }
+    let path = out.join("fitness.png");
+    line_plot(
+        &path,
+        &Axes {
+            title: format!(
+                "{} · {} · proxy fitness per generation (solid best, dashed mean)",
+                run.config.task, run.config.operator
+            ),
+            x: "generation".into(),
+            y: "proxy fitness: distance (m)".into(),
+        },
+        &fitness_series(&run.generations),
+    )?;
+    files.push(path);
+    let path = out.join("diversity.png");
+    line_plot(
+        &path,
+        &Axes {
+            title: format!(
+                "{} · {} · island diversity (mean pairwise normalised kinematic TED)",
+                run.config.task, run.config.operator
+            ),
+            x: "generation".into(),
+            y: "diversity".into(),
+        },
+        &diversity_series(&run.generations),
+    )?;
+    files.push(path);
+    Ok(
+        "## Fitness and diversity\n\n![fitness](fitness.png)\n\n![diversity](diversity.png)\n\n"
+            .into(),
+    )
+}
 
-    // top designs with pictures
-    let top = run.top_generated(opts.top);
+/// The `top` generated designs and the best seed design: a table and a picture each.
+fn designs_section(
+    run: &RunData,
+    top: usize,
+    out: &Path,
+    files: &mut Vec<PathBuf>,
+) -> Result<String> {
+    let top = run.top_generated(top);
     let seeds = run.seed_designs();
     let best_seed = seeds
         .iter()
@@ -329,7 +369,7 @@ pub fn write_report(run_dir: &Path, opts: &ReportOptions) -> Result<ReportSummar
     if let Some(s) = best_seed {
         named.push((format!("best seed ({})", seed_name(s)), s));
     }
-    md.push_str(
+    let mut md = String::from(
         "## Best designs\n\nRanked by proxy fitness, the score evolution itself used. \
          `morphogen final` retrains them from scratch over several seeds and may rank them \
          differently (an experiment's `results.md` ranks by that retrained distance).\n\n",
@@ -338,35 +378,46 @@ pub fn write_report(run_dir: &Path, opts: &ReportOptions) -> Result<ReportSummar
     md.push_str(&designs_table(&rows));
     md.push('\n');
     for (i, (name, d)) in named.iter().enumerate() {
-        let model = mjcf::parse_str(&d.xml, ".", name).map_err(|e| ReportError::Design {
-            design: format!("individual {}", d.id),
-            message: e.to_string(),
-        })?;
         let file = if i < top.len() {
             format!("design_top{}.png", i + 1)
         } else {
             "design_seed.png".to_string()
         };
-        let path = out.join(&file);
-        draw_design(
-            &Scene::from_model(&model),
-            &format!(
-                "{name}: individual {} (gen {}, {}) · proxy fitness {}",
-                d.id,
-                d.generation,
-                d.origin,
-                f3(d.fitness)
-            ),
-            &describe(&model),
-            &path,
-        )?;
-        files.push(path);
+        files.push(design_picture(name, d, &out.join(&file))?);
         md.push_str(&format!("![{name}]({file})\n\n"));
     }
+    Ok(md)
+}
 
-    // final evaluations
-    md.push_str("## Final evaluation (retrained from scratch)\n\n");
-    match &final_dir {
+/// Draws design `d` (called `name`) with its origin and proxy fitness into `path`.
+fn design_picture(name: &str, d: &Individual, path: &Path) -> Result<PathBuf> {
+    let model = mjcf::parse_str(&d.xml, ".", name).map_err(|e| ReportError::Design {
+        design: format!("individual {}", d.id),
+        message: e.to_string(),
+    })?;
+    draw_design(
+        &Scene::from_model(&model),
+        &format!(
+            "{name}: individual {} (gen {}, {}) · proxy fitness {}",
+            d.id,
+            d.generation,
+            d.origin,
+            f3(d.fitness)
+        ),
+        &describe(&model),
+        path,
+    )?;
+    Ok(path.to_path_buf())
+}
+
+/// The final evaluations in `final_dir`, or how to run them.
+fn finals_section(
+    final_dir: Option<&Path>,
+    out: &Path,
+    files: &mut Vec<PathBuf>,
+) -> Result<String> {
+    let mut md = String::from("## Final evaluation (retrained from scratch)\n\n");
+    match final_dir {
         None => md.push_str(
             "Not run yet: `morphogen final RUN` retrains the top designs and the seed designs \
              over several seeds (into `RUN-final/`).\n\n",
@@ -377,15 +428,16 @@ pub fn write_report(run_dir: &Path, opts: &ReportOptions) -> Result<ReportSummar
                 md.push_str(&format!("No final evaluation in `{}`.\n\n", dir.display()));
             }
             for fr in &finals {
-                md.push_str(&final_section(fr, dir, &out, &mut files)?);
+                md.push_str(&final_section(fr, dir, out, files)?);
             }
         }
     }
+    Ok(md)
+}
 
-    md.push_str(&mujoco_section(run_dir)?);
-
-    // diversity (Table 4) and novelty (Table 3)
-    md.push_str("## Diversity and novelty\n\n");
+/// Diversity of the top designs (paper Table 4) and novelty of the best (Table 3).
+fn diversity_section(run: &RunData, opts: &ReportOptions) -> Result<String> {
+    let mut md = String::from("## Diversity and novelty\n\n");
     let top_div: Vec<(String, String)> = run
         .top_generated(opts.diversity_top)
         .iter()
@@ -399,11 +451,12 @@ pub fn write_report(run_dir: &Path, opts: &ReportOptions) -> Result<ReportSummar
         )),
         None => md.push_str("Fewer than two generated designs: no pairwise diversity.\n\n"),
     }
-    let seed_pairs: Vec<(String, String)> = seeds
+    let seed_pairs: Vec<(String, String)> = run
+        .seed_designs()
         .iter()
         .map(|s| (seed_name(s), s.xml.clone()))
         .collect();
-    if let Some(best) = top.first()
+    if let Some(best) = run.top_generated(opts.top).first()
         && let Some(sim) =
             similarity_to_seeds(&(format!("id{}", best.id), best.xml.clone()), &seed_pairs)?
     {
@@ -415,48 +468,43 @@ pub fn write_report(run_dir: &Path, opts: &ReportOptions) -> Result<ReportSummar
             100.0 * sim.kinematic
         ));
     }
+    Ok(md)
+}
 
-    md.push_str("## Operators\n\n");
-    md.push_str(&edits_table(&run));
-    md.push_str("\n### Rejections\n\n");
-    md.push_str(&rejections_table(&run));
-    md.push('\n');
-
-    if opts.viewer {
-        let path = out.join("view.html");
-        let viewer_options = ViewerOptions {
-            finals: final_dir.clone(),
-            ..opts.viewer_options.clone()
-        };
-        let page = write_viewer(
-            &ViewerInput::Run(run_dir.to_path_buf()),
-            &viewer_options,
-            &path,
-        )?;
-        files.push(path);
-        md.push_str(&format!(
-            "## Viewer\n\n[view.html](view.html): the designs in 3-D, {}the lineage tree ({} nodes). \
-             Opens offline in any browser.\n",
-            if page.rollout {
-                "a rollout of the best design, "
-            } else {
-                ""
-            },
-            page.lineage_nodes
-        ));
-        for n in &page.notes {
-            md.push_str(&format!("\n- {n}"));
-        }
-        md.push('\n');
+/// The offline viewer page (`view.html`) and what it shows.
+fn viewer_section(
+    run_dir: &Path,
+    opts: &ReportOptions,
+    final_dir: Option<PathBuf>,
+    out: &Path,
+    files: &mut Vec<PathBuf>,
+) -> Result<String> {
+    let path = out.join("view.html");
+    let viewer_options = ViewerOptions {
+        finals: final_dir,
+        ..opts.viewer_options.clone()
+    };
+    let page = write_viewer(
+        &ViewerInput::Run(run_dir.to_path_buf()),
+        &viewer_options,
+        &path,
+    )?;
+    files.push(path);
+    let mut md = format!(
+        "## Viewer\n\n[view.html](view.html): the designs in 3-D, {}the lineage tree ({} nodes). \
+         Opens offline in any browser.\n",
+        if page.rollout {
+            "a rollout of the best design, "
+        } else {
+            ""
+        },
+        page.lineage_nodes
+    );
+    for n in &page.notes {
+        md.push_str(&format!("\n- {n}"));
     }
-    let md_path = out.join("report.md");
-    write_file(&md_path, md)?;
-    files.push(md_path.clone());
-    Ok(ReportSummary {
-        dir: out,
-        markdown: md_path,
-        files,
-    })
+    md.push('\n');
+    Ok(md)
 }
 
 /// "Best design in MuJoCo": the `evolve --verify-mujoco` check, if the run has one.
