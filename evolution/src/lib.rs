@@ -13,6 +13,48 @@
 //! * tasks come from a [`tasks::TaskFactory`] (the validator's stability rollout and the PPO
 //!   evaluator take the same one);
 //! * [`rundir`]: `individuals.jsonl`, `generations.csv`, checkpoints and resume.
+//!
+//! One generation on the hopper task from its starting robot, with the built-in components and
+//! tiny training budgets (evaluated in this process):
+//!
+//! ```
+//! use evolution::progress::NoProgress;
+//! use evolution::{Engine, EvolutionConfig, SeedDesign, setup};
+//! use tasks::TaskKind;
+//!
+//! let mut config = EvolutionConfig {
+//!     task: TaskKind::Hopper.into(),
+//!     islands: 1,
+//!     island_size: 2,
+//!     generations: 1,
+//!     offspring: 1,
+//!     ..Default::default()
+//! };
+//! config.fitness.pretrain_steps = 512;
+//! config.fitness.finetune_steps = 256;
+//! config.fitness.episodes = 1;
+//! config.fitness.horizon = 100;
+//! config.fitness.ppo.num_envs = 2;
+//! config.fitness.ppo.num_steps = 128;
+//! config.fitness.ppo.update_epochs = 2;
+//! config.evaluation.subprocess = false;
+//! let parts = setup::components(&config, setup::evaluator(&config, None)?)?;
+//!
+//! let dir = std::env::temp_dir().join(format!("evolution-doc-{}", std::process::id()));
+//! # let _ = std::fs::remove_dir_all(&dir);
+//! let mut engine = Engine::create(config, &dir, parts)?;
+//! let seeds = [SeedDesign {
+//!     name: "hopper.xml".into(),
+//!     xml: tasks::starting_robot_xml(TaskKind::Hopper).into(),
+//! }];
+//! let state = engine.run(&seeds, &NoProgress)?.clone();
+//! assert_eq!(state.generation, 1);
+//! let candidates = engine.dir().read_individuals()?;
+//! assert!(candidates.len() >= 2, "the seed and at least one child");
+//! assert!(state.best.is_some_and(|b| b.fitness.is_some()));
+//! # std::fs::remove_dir_all(&dir)?;
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
 
 #![warn(missing_docs)]
 

@@ -12,6 +12,31 @@
 //! [`termination`], [`reset`], [`env`](mod@env) (the one `Task` implementation), [`starting`]
 //! (the starting robots) and [`trajectory`] (recorded rollouts). `docs/tasks.md` describes
 //! every rule and feature.
+//!
+//! The hopper task's starting robot with its motors off, one episode:
+//!
+//! ```
+//! use std::sync::Arc;
+//! use tasks::{BuiltinTask, TaskFactory, TaskKind};
+//!
+//! let robot = Arc::new(tasks::starting_robot(TaskKind::Hopper)?);
+//! let factory = BuiltinTask::new(TaskKind::Hopper, physics::Backend::Articulated);
+//! let mut task = factory.make(robot)?;
+//! task.reset(7)?;
+//! let zero = vec![0.0; task.spec().action_dim];
+//! let (mut ret, mut steps) = (0.0, 0);
+//! loop {
+//!     let t = task.step(&zero)?;
+//!     (ret, steps) = (ret + t.reward, steps + 1);
+//!     if t.terminated || t.truncated {
+//!         break;
+//!     }
+//! }
+//! // an unpowered hopper falls over long before the 1000-step horizon
+//! assert!(steps < task.spec().horizon, "{steps} steps, return {ret:.1}");
+//! assert_eq!(task.observation().flat.len(), task.spec().flat_dim);
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
 
 #![warn(missing_docs)]
 
