@@ -208,6 +208,24 @@ pub struct FitnessConfig {
     pub ppo: rl::PpoConfig,
 }
 
+impl FitnessConfig {
+    /// A one-line description of the proxy, for reports: the reuse proxy's π0, stage 1 and
+    /// fine-tuning budgets, or the scratch proxy's training budget (it has no π0).
+    pub fn describe(&self) -> String {
+        match self.proxy {
+            ProxyKind::Reuse => format!(
+                "reuse: π0 {} steps on the seed designs (interleaved), stage 1 zero-shot over {} \
+                 episodes, stage 2 fine-tunes π0 for {} steps, scored over {} episodes",
+                self.pretrain_steps, self.stage1_episodes, self.finetune_steps, self.episodes
+            ),
+            ProxyKind::Scratch => format!(
+                "scratch: an MLP trained from scratch for {} steps, scored over {} episodes",
+                self.finetune_steps, self.episodes
+            ),
+        }
+    }
+}
+
 impl Default for FitnessConfig {
     fn default() -> Self {
         FitnessConfig {
@@ -524,6 +542,25 @@ mod tests {
         assert_eq!(c.sampling.elite, 1.0);
         assert_eq!(c.sampling.pool_size, SamplingConfig::default().pool_size);
         assert_eq!(c.offspring, EvolutionConfig::default().offspring);
+    }
+
+    #[test]
+    fn describe_names_only_the_budgets_the_proxy_uses() {
+        let scratch = FitnessConfig::default().describe();
+        assert!(
+            scratch.starts_with("scratch:") && scratch.contains("200000 steps"),
+            "{scratch}"
+        );
+        assert!(
+            !scratch.contains("π0"),
+            "the scratch proxy has no π0: {scratch}"
+        );
+        let reuse = FitnessConfig {
+            proxy: ProxyKind::Reuse,
+            ..Default::default()
+        }
+        .describe();
+        assert!(reuse.contains("π0 400000 steps"), "{reuse}");
     }
 
     #[test]

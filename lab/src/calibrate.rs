@@ -25,7 +25,7 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::time::Instant;
 
-use evolution::config::{EvolutionConfig, ProxyKind};
+use evolution::config::EvolutionConfig;
 use evolution::evaluate::{EvalRequest, EvalResult, Evaluator, PretrainRequest};
 use evolution::operators::OperatorContext;
 use evolution::operators::builtin::BuiltinOperator;
@@ -583,18 +583,7 @@ impl Calibration {
 
     /// A short description of the proxy calibrated.
     pub fn proxy_description(&self) -> String {
-        let f = &self.fitness;
-        match f.proxy {
-            ProxyKind::Reuse => format!(
-                "reuse: π0 {} steps on the seed designs (interleaved), stage 1 zero-shot over {} \
-                 episodes, stage 2 fine-tunes π0 for {} steps, scored over {} episodes",
-                f.pretrain_steps, f.stage1_episodes, f.finetune_steps, f.episodes
-            ),
-            ProxyKind::Scratch => format!(
-                "scratch: an MLP trained from scratch for {} steps, scored over {} episodes",
-                f.finetune_steps, f.episodes
-            ),
-        }
+        self.fitness.describe()
     }
 
     /// The whole `results.md`.

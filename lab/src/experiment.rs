@@ -554,9 +554,9 @@ pub fn results_markdown(r: &ExperimentResults) -> String {
     }
     s.push_str(&format!(
         "Machine: {}. Wall time {:.0} s.\n\n\
-         Every operator starts from the same {} seed designs, run seed {}, and π0 ({} PPO steps), \
-         on {} islands × {} individuals with {} offspring per island per generation and {} steps \
-         of stage-2 fine-tuning, until it has spent {} offspring evaluations. Then its top {} \
+         Every operator starts from the same {} seed designs and run seed {}, on {} islands × {} \
+         individuals with {} offspring per island per generation, proxy fitness {}, until it has \
+         spent {} offspring evaluations. Then its top {} \
          generated designs and the seed designs are retrained from scratch ({}: {} steps, {} \
          policy) on training seeds {}..{} and evaluated over {} deterministic episodes each. \
          Scores are mean ± std over seeds; the proxy fitness is the run's stage-2 distance.\n\n",
@@ -564,11 +564,10 @@ pub fn results_markdown(r: &ExperimentResults) -> String {
         r.seconds,
         r.seeds.designs.len(),
         e.seed,
-        e.fitness.pretrain_steps,
         e.islands,
         e.island_size,
         e.offspring,
-        e.fitness.finetune_steps,
+        e.fitness.describe(),
         c.budget,
         f.top,
         ctl,

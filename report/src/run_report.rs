@@ -264,15 +264,14 @@ pub fn write_report(run_dir: &Path, opts: &ReportOptions) -> Result<ReportSummar
     let cpu: f64 = run.individuals.iter().map(|i| i.seconds).sum();
     md.push_str(&format!(
         "Run directory `{}`. {} islands × {} individuals, {} offspring per island per generation, \
-         stage-2 fine-tuning {} steps, π0 {} steps.\n\n\
+         proxy fitness {}.\n\n\
          - generations completed: {}\n- candidates: {} ({} accepted, {} rejected)\n\
          - evaluations run: {}\n- evaluation time, summed over candidates: {:.0} s\n\n",
         run.dir.display(),
         run.config.islands,
         run.config.island_size,
         run.config.offspring,
-        run.config.fitness.finetune_steps,
-        run.config.fitness.pretrain_steps,
+        run.config.fitness.describe(),
         progress.map_or("–".into(), |p| p.generation.to_string()),
         run.individuals.len(),
         accepted,
