@@ -118,12 +118,12 @@ impl NetShape {
                 let log_std = at.take(MAX_ACTUATORS_PER_NODE);
                 Layout {
                     len: at.0,
-                    nets: Nets::Graph {
+                    nets: Nets::Graph(GraphAt {
                         actor,
                         head,
                         critic,
                         value,
-                    },
+                    }),
                     log_std,
                 }
             }
@@ -176,16 +176,20 @@ pub enum Nets {
         critic: Vec<DenseAt>,
     },
     /// Graph network.
-    Graph {
-        /// Actor trunk.
-        actor: TrunkAt,
-        /// Per-node action head `D → D → MAX_ACTUATORS_PER_NODE`.
-        head: Vec<DenseAt>,
-        /// Critic trunk (`None`: shared with the actor).
-        critic: Option<TrunkAt>,
-        /// Value head `2D → D → 1`.
-        value: Vec<DenseAt>,
-    },
+    Graph(GraphAt),
+}
+
+/// The dense layers of a graph network.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct GraphAt {
+    /// Actor trunk.
+    pub actor: TrunkAt,
+    /// Per-node action head `D → D → MAX_ACTUATORS_PER_NODE`.
+    pub head: Vec<DenseAt>,
+    /// Critic trunk (`None`: shared with the actor).
+    pub critic: Option<TrunkAt>,
+    /// Value head `2D → D → 1`.
+    pub value: Vec<DenseAt>,
 }
 
 /// Offsets of every parameter of a network in its flat buffer.
@@ -203,39 +207,55 @@ impl Layout {
     /// Every dense layer with a name (`actor.encoder`, `actor.round0`, `head1`, `critic0`, …),
     /// in layout order.
     pub fn named_layers(&self) -> Vec<(String, DenseAt)> {
+        self.layers_with_gain()
+            .into_iter()
+            .map(|(name, d, _)| (name, d))
+            .collect()
+    }
+
+    /// Every dense layer in layout order with its name and its initial orthogonal gain: √2
+    /// for hidden layers, [`POLICY_OUT_GAIN`] for the policy output, 1 for the value output
+    /// (cleanrl's `layer_init`).
+    fn layers_with_gain(&self) -> Vec<(String, DenseAt, f64)> {
         let mut out = Vec::new();
         match &self.nets {
             Nets::Mlp { actor, critic } => {
-                push_stack(&mut out, "actor", actor);
-                push_stack(&mut out, "critic", critic);
+                push_stack(&mut out, "actor", actor, POLICY_OUT_GAIN);
+                push_stack(&mut out, "critic", critic, 1.0);
             }
-            Nets::Graph {
-                actor,
-                head,
-                critic,
-                value,
-            } => {
-                push_trunk(&mut out, "actor", actor);
-                push_stack(&mut out, "head", head);
-                if let Some(c) = critic {
+            Nets::Graph(g) => {
+                push_trunk(&mut out, "actor", &g.actor);
+                push_stack(&mut out, "head", &g.head, POLICY_OUT_GAIN);
+                if let Some(c) = &g.critic {
                     push_trunk(&mut out, "critic", c);
                 }
-                push_stack(&mut out, "value", value);
+                push_stack(&mut out, "value", &g.value, 1.0);
             }
         }
         out
     }
 }
 
-fn push_stack(out: &mut Vec<(String, DenseAt)>, name: &str, layers: &[DenseAt]) {
+/// A stack's layers: hidden ones with gain √2, the last with `out_gain`.
+fn push_stack(
+    out: &mut Vec<(String, DenseAt, f64)>,
+    name: &str,
+    layers: &[DenseAt],
+    out_gain: f64,
+) {
+    let last = layers.len().saturating_sub(1);
     for (i, d) in layers.iter().enumerate() {
-        out.push((format!("{name}{i}"), *d));
+        let gain = if i == last { out_gain } else { HIDDEN_GAIN };
+        out.push((format!("{name}{i}"), *d, gain));
     }
 }
 
-fn push_trunk(out: &mut Vec<(String, DenseAt)>, name: &str, t: &TrunkAt) {
-    out.push((format!("{name}.encoder"), t.encoder));
-    push_stack(out, &format!("{name}.round"), &t.rounds);
+/// A trunk's layers, all hidden (gain √2).
+fn push_trunk(out: &mut Vec<(String, DenseAt, f64)>, name: &str, t: &TrunkAt) {
+    out.push((format!("{name}.encoder"), t.encoder, HIDDEN_GAIN));
+    for (i, d) in t.rounds.iter().enumerate() {
+        out.push((format!("{name}.round{i}"), *d, HIDDEN_GAIN));
+    }
 }
 
 /// Hands out consecutive offsets.
@@ -274,52 +294,15 @@ impl Alloc {
     }
 }
 
-/// Orthogonal weights scaled by `gain` and a zero bias for `at`.
-fn init_dense(p: &mut [f32], at: &DenseAt, gain: f64, rng: &mut ChaCha8Rng) {
-    let w = orthogonal(at.inp, at.out, gain, rng);
-    p[at.w..at.w + w.len()].copy_from_slice(&w);
-    p[at.b..at.b + at.out].fill(0.0);
-}
-
-/// A stack: hidden layers with gain √2, the last with `out_gain` (cleanrl).
-fn init_stack(p: &mut [f32], layers: &[DenseAt], out_gain: f64, rng: &mut ChaCha8Rng) {
-    let last = layers.len().saturating_sub(1);
-    for (i, at) in layers.iter().enumerate() {
-        let gain = if i == last { out_gain } else { HIDDEN_GAIN };
-        init_dense(p, at, gain, rng);
-    }
-}
-
-fn init_trunk(p: &mut [f32], t: &TrunkAt, rng: &mut ChaCha8Rng) {
-    init_dense(p, &t.encoder, HIDDEN_GAIN, rng);
-    for at in &t.rounds {
-        init_dense(p, at, HIDDEN_GAIN, rng);
-    }
-}
-
 /// Fresh parameters for `shape`: orthogonal weights (gain √2, policy output 0.01, value output
 /// 1), zero biases, log-std `init_log_std`; drawn from `rng` in layout order.
 pub fn init(shape: &NetShape, init_log_std: f64, rng: &mut ChaCha8Rng) -> Vec<f32> {
     let layout = shape.layout();
     let mut p = vec![0.0f32; layout.len];
-    match &layout.nets {
-        Nets::Mlp { actor, critic } => {
-            init_stack(&mut p, actor, POLICY_OUT_GAIN, rng);
-            init_stack(&mut p, critic, 1.0, rng);
-        }
-        Nets::Graph {
-            actor,
-            head,
-            critic,
-            value,
-        } => {
-            init_trunk(&mut p, actor, rng);
-            init_stack(&mut p, head, POLICY_OUT_GAIN, rng);
-            if let Some(c) = critic {
-                init_trunk(&mut p, c, rng);
-            }
-            init_stack(&mut p, value, 1.0, rng);
-        }
+    for (_, at, gain) in layout.layers_with_gain() {
+        let w = orthogonal(at.inp, at.out, gain, rng);
+        p[at.w..at.w + w.len()].copy_from_slice(&w);
+        p[at.b..at.b + at.out].fill(0.0);
     }
     p[layout.log_std.clone()].fill(init_log_std as f32);
     p

@@ -344,18 +344,14 @@ impl PolicyNet {
             Nets::Mlp { actor, critic } => PolicyNet::Mlp(MlpNet::from_flat(
                 params, actor, critic, log_std, act, device,
             )),
-            Nets::Graph {
-                actor,
-                head,
-                critic,
-                value,
-            } => PolicyNet::Graph(GraphNet {
-                actor: GnnTrunk::from_flat(params, actor, device),
-                actor_head: dense_stack(params, head, device),
-                critic: critic
+            Nets::Graph(g) => PolicyNet::Graph(GraphNet {
+                actor: GnnTrunk::from_flat(params, &g.actor, device),
+                actor_head: dense_stack(params, &g.head, device),
+                critic: g
+                    .critic
                     .as_ref()
                     .map(|c| GnnTrunk::from_flat(params, c, device)),
-                value_head: dense_stack(params, value, device),
+                value_head: dense_stack(params, &g.value, device),
                 log_std: param1(log_std, device),
                 act,
             }),

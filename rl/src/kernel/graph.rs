@@ -13,8 +13,7 @@ use super::{
     Heads, Net, OutputGrads, Workspace, dense_backward, dense_forward, stack_backward,
     stack_forward,
 };
-use crate::arch::{DenseAt, Nets, TrunkAt};
-use crate::config::Activation;
+use crate::arch::{GraphAt, TrunkAt};
 use crate::linalg::{act_backward, axpy, ensure};
 
 /// A robot's kinematic tree as the kernels use it.
@@ -166,16 +165,8 @@ pub(super) struct GraphBufs {
     dz: Vec<f32>,
 }
 
-#[allow(clippy::too_many_arguments)]
-fn trunk_forward(
-    p: &[f32],
-    t: &TrunkAt,
-    act: Activation,
-    tree: &Tree,
-    x: &[f32],
-    batch: usize,
-    bufs: &mut TrunkBufs,
-) {
+fn trunk_forward(net: &Net<'_>, t: &TrunkAt, x: &[f32], batch: usize, bufs: &mut TrunkBufs) {
+    let (p, act, tree) = (net.params, net.act, tree(net));
     let rows = tree.n * batch;
     let d = t.encoder.out;
     bufs.h.resize_with(t.rounds.len() + 1, Vec::new);
@@ -190,10 +181,8 @@ fn trunk_forward(
 /// Backward through a trunk from `dh = ∂L/∂(trunk output)` (consumed).
 #[allow(clippy::too_many_arguments)]
 fn trunk_backward(
-    p: &[f32],
+    net: &Net<'_>,
     t: &TrunkAt,
-    act: Activation,
-    tree: &Tree,
     x: &[f32],
     batch: usize,
     bufs: &TrunkBufs,
@@ -201,6 +190,7 @@ fn trunk_backward(
     dz: &mut Vec<f32>,
     grads: &mut [f32],
 ) {
+    let (p, act, tree) = (net.params, net.act, tree(net));
     let rows = tree.n * batch;
     let d = t.encoder.out;
     for (r, at) in t.rounds.iter().enumerate().rev() {
@@ -212,54 +202,30 @@ fn trunk_backward(
     dense_backward(p, &t.encoder, x, rows, dh, grads, None);
 }
 
-/// The layers of a graph network and its tree.
-struct Parts<'a> {
-    actor: &'a TrunkAt,
-    head: &'a [DenseAt],
-    critic: Option<&'a TrunkAt>,
-    value: &'a [DenseAt],
-    tree: &'a Tree,
+/// The tree a graph network runs on.
+fn tree<'a>(net: &Net<'a>) -> &'a Tree {
+    net.tree
+        .unwrap_or_else(|| unreachable!("graph networks always run with a tree"))
 }
 
-fn parts<'a>(net: &Net<'a>) -> Parts<'a> {
-    let Nets::Graph {
-        actor,
-        head,
-        critic,
-        value,
-    } = &net.layout.nets
-    else {
-        unreachable!("graph kernel on a non-graph layout")
-    };
-    let tree = net
-        .tree
-        .unwrap_or_else(|| unreachable!("graph networks always run with a tree"));
-    Parts {
-        actor,
-        head,
-        critic: critic.as_ref(),
-        value,
-        tree,
-    }
-}
-
-pub(super) fn forward(net: &Net<'_>, x: &[f32], batch: usize, heads: Heads, ws: &mut Workspace) {
-    let Parts {
-        actor,
-        head,
-        critic,
-        value,
-        tree,
-    } = parts(net);
+pub(super) fn forward(
+    net: &Net<'_>,
+    l: &GraphAt,
+    x: &[f32],
+    batch: usize,
+    heads: Heads,
+    ws: &mut Workspace,
+) {
+    let tree = tree(net);
     let (p, act) = (net.params, net.act);
     let rows = tree.n * batch;
     let g = &mut ws.graph;
-    if heads.actor() || critic.is_none() {
-        trunk_forward(p, actor, act, tree, x, batch, &mut g.actor);
+    if heads.actor() || l.critic.is_none() {
+        trunk_forward(net, &l.actor, x, batch, &mut g.actor);
     }
     if heads.actor() {
-        stack_forward(p, head, act, g.actor.out(), rows, &mut g.head);
-        let out = &g.head[head.len() - 1];
+        stack_forward(p, &l.head, act, g.actor.out(), rows, &mut g.head);
+        let out = &g.head[l.head.len() - 1];
         ws.mean.clear();
         for b in 0..batch {
             for k in 0..tree.actions() {
@@ -272,38 +238,33 @@ pub(super) fn forward(net: &Net<'_>, x: &[f32], batch: usize, heads: Heads, ws: 
             .extend(tree.actuator_slot.iter().map(|&(_, s)| ls[s]));
     }
     if heads.critic() {
-        let trunk = match critic {
+        let trunk = match &l.critic {
             Some(c) => {
-                trunk_forward(p, c, act, tree, x, batch, &mut g.critic);
+                trunk_forward(net, c, x, batch, &mut g.critic);
                 &g.critic
             }
             None => &g.actor,
         };
-        tree.pool(trunk.out(), batch, actor.encoder.out, &mut g.vin);
-        stack_forward(p, value, act, &g.vin, batch, &mut g.value);
+        tree.pool(trunk.out(), batch, l.actor.encoder.out, &mut g.vin);
+        stack_forward(p, &l.value, act, &g.vin, batch, &mut g.value);
         ws.value.clear();
-        ws.value.extend_from_slice(&g.value[value.len() - 1]);
+        ws.value.extend_from_slice(&g.value[l.value.len() - 1]);
     }
 }
 
 pub(super) fn backward(
     net: &Net<'_>,
+    l: &GraphAt,
     x: &[f32],
     batch: usize,
     dout: &OutputGrads,
     ws: &mut Workspace,
     grads: &mut [f32],
 ) {
-    let Parts {
-        actor,
-        head,
-        critic,
-        value,
-        tree,
-    } = parts(net);
+    let tree = tree(net);
     let (p, act) = (net.params, net.act);
     let rows = tree.n * batch;
-    let d = actor.encoder.out;
+    let d = l.actor.encoder.out;
     let (g, scratch) = (&mut ws.graph, &mut ws.scratch);
 
     g.dhead.clear();
@@ -320,7 +281,7 @@ pub(super) fn backward(
     }
     stack_backward(
         p,
-        head,
+        &l.head,
         act,
         g.actor.out(),
         rows,
@@ -332,7 +293,7 @@ pub(super) fn backward(
     );
     stack_backward(
         p,
-        value,
+        &l.value,
         act,
         &g.vin,
         batch,
@@ -342,16 +303,14 @@ pub(super) fn backward(
         scratch,
         Some(&mut g.dvin),
     );
-    match critic {
+    match &l.critic {
         Some(c) => {
             g.dh_critic.clear();
             g.dh_critic.resize(rows * d, 0.0);
             tree.unpool(&g.dvin, batch, d, &mut g.dh_critic);
             trunk_backward(
-                p,
+                net,
                 c,
-                act,
-                tree,
                 x,
                 batch,
                 &g.critic,
@@ -363,10 +322,8 @@ pub(super) fn backward(
         None => tree.unpool(&g.dvin, batch, d, &mut g.dh_actor),
     }
     trunk_backward(
-        p,
-        actor,
-        act,
-        tree,
+        net,
+        &l.actor,
         x,
         batch,
         &g.actor,

@@ -95,7 +95,7 @@ impl Net<'_> {
             Nets::Mlp { actor, critic } => {
                 mlp::forward(self, actor, critic, x, batch, heads, ws);
             }
-            Nets::Graph { .. } => graph::forward(self, x, batch, heads, ws),
+            Nets::Graph(g) => graph::forward(self, g, x, batch, heads, ws),
         }
     }
 
@@ -114,7 +114,7 @@ impl Net<'_> {
             Nets::Mlp { actor, critic } => {
                 mlp::backward(self, actor, critic, x, batch, dout, ws, grads);
             }
-            Nets::Graph { .. } => graph::backward(self, x, batch, dout, ws, grads),
+            Nets::Graph(g) => graph::backward(self, g, x, batch, dout, ws, grads),
         }
     }
 }
