@@ -15,9 +15,14 @@ Usage:
       --policy graph --variant 'base={}' --variant 'shared={"gnn_shared_trunk":true}' \
       --seeds 1,2,3 --steps 150000,300000 --out results.jsonl
   python3 benches/ppo_learning.py --out results.jsonl --table      # tables only
+  python3 benches/ppo_learning.py --out results.jsonl --table --compare base,shared
+
+--compare A,B adds, per robot, policy and step count, Welch's two-sample t-test of B's against
+A's per-seed evaluation returns (two-sided p; p > 0.05 = no difference shown at that budget).
 """
 import argparse
 import json
+import math
 import os
 import re
 import statistics
@@ -69,6 +74,64 @@ def mean_std(v):
     return f"{statistics.mean(v):.0f} ± {statistics.stdev(v):.0f}"
 
 
+def betacf(a, b, x):
+    """Continued fraction of the regularised incomplete beta function (Numerical Recipes)."""
+    qab, qap, qam = a + b, a + 1.0, a - 1.0
+    c, d = 1.0, 1.0 - qab * x / qap
+    d = 1.0 / (d if abs(d) > 1e-300 else 1e-300)
+    h = d
+    for m in range(1, 300):
+        m2 = 2 * m
+        for aa in (m * (b - m) * x / ((qam + m2) * (a + m2)),
+                   -(a + m) * (qab + m) * x / ((a + m2) * (qap + m2))):
+            d = 1.0 + aa * d
+            d = 1.0 / (d if abs(d) > 1e-300 else 1e-300)
+            c = 1.0 + aa / c
+            c = c if abs(c) > 1e-300 else 1e-300
+            h *= d * c
+        if abs(d * c - 1.0) < 1e-12:
+            break
+    return h
+
+
+def betainc(a, b, x):
+    """Regularised incomplete beta I_x(a, b)."""
+    if x <= 0.0 or x >= 1.0:
+        return max(0.0, min(1.0, x))
+    lbeta = math.lgamma(a + b) - math.lgamma(a) - math.lgamma(b)
+    front = math.exp(lbeta + a * math.log(x) + b * math.log(1.0 - x))
+    if x < (a + 1.0) / (a + b + 2.0):
+        return front * betacf(a, b, x) / a
+    return 1.0 - front * betacf(b, a, 1.0 - x) / b
+
+
+def welch(a, b):
+    """Welch's t statistic of mean(b) − mean(a), its degrees of freedom and two-sided p."""
+    va, vb = statistics.variance(a) / len(a), statistics.variance(b) / len(b)
+    t = (statistics.mean(b) - statistics.mean(a)) / math.sqrt(va + vb)
+    df = (va + vb) ** 2 / (va ** 2 / (len(a) - 1) + vb ** 2 / (len(b) - 1))
+    return t, df, betainc(df / 2.0, 0.5, df / (df + t * t))
+
+
+def compare(rows, base, cand):
+    print(f"\nWelch t-test, {cand} vs {base} (per-seed eval returns)\n")
+    print("| robot | policy | steps | " + base + " mean | " + cand + " mean | difference | t | df | p |")
+    print("|" + " --- |" * 9)
+    for robot, policy in sorted({(r["robot"], r["policy"]) for r in rows}):
+        rs = [r for r in rows if r["robot"] == robot and r["policy"] == policy]
+        budgets = sorted({p["steps"] for r in rs for p in r["points"]})
+        for steps in budgets:
+            vals = {v: [p["eval_return"] for r in rs if r["variant"] == v
+                        for p in r["points"] if p["steps"] == steps] for v in (base, cand)}
+            a, b = vals[base], vals[cand]
+            if len(a) < 2 or len(b) < 2:
+                continue
+            t, df, p = welch(a, b)
+            ma, mb = statistics.mean(a), statistics.mean(b)
+            print(f"| {robot} | {policy} | {steps // 1000} k | {ma:.0f} | {mb:.0f} | {mb - ma:+.0f} "
+                  f"| {t:+.2f} | {df:.1f} | {p:.2f} |")
+
+
 def tables(rows, variant_order):
     groups = {}
     for r in rows:
@@ -105,6 +168,7 @@ def main():
     ap.add_argument("--steps", default="150000,300000")
     ap.add_argument("--out", required=True, help="JSON-lines results file (appended)")
     ap.add_argument("--table", action="store_true", help="only print the tables")
+    ap.add_argument("--compare", help="A,B: Welch t-test of variant B against variant A")
     args = ap.parse_args()
     variants = [v.split("=", 1) for v in args.variant]
     if not args.table:
@@ -122,6 +186,9 @@ def main():
                         with open(args.out, "a") as f:
                             f.write(json.dumps(row) + "\n")
     tables(load(args.out), [n for n, _ in variants])
+    if args.compare:
+        base, cand = args.compare.split(",", 1)
+        compare(load(args.out), base, cand)
 
 
 if __name__ == "__main__":

@@ -18,7 +18,11 @@ twice it.
 Usage:
   python3 benches/ppo_speed.py --morphogen target/release/morphogen [--morphogen before=OTHER] \
       --robot hopper:assets/seeds/hopper/gym_hopper.xml --robot ant:assets/seeds/ant/gym_ant.xml \
-      [--policy graph --policy mlp] [--steps 40960] [--rounds 3] [--config PPO.json]
+      [--policy graph --policy mlp] [--steps 40960] [--rounds 3] [--config PPO.json] \
+      [--variant 'two-trunks={"gnn_shared_trunk":false}' --variant 'default={}']
+
+Each --variant NAME=JSON (PpoConfig overrides) is run with every build, side by side; without
+one, train runs with --config (or the defaults).
 """
 import argparse
 import json
@@ -36,12 +40,12 @@ def physics(args, xml):
     return json.loads(out)["robots"][0]["env_steps_per_s"]
 
 
-def train(args, binary, task, xml, policy, out_dir):
+def train(args, binary, config, task, xml, policy, out_dir):
     cmd = ["/usr/bin/time", "-v", binary, "train", task, "--xml", xml, "--policy", policy,
            "--steps", str(args.steps), "--seed", "1", "--out", out_dir, "--eval-every", "0",
            "--eval-episodes", "1", "--quiet", "--json"]
-    if args.config:
-        cmd += ["--config", args.config]
+    if config:
+        cmd += ["--config", config]
     res = subprocess.run(cmd, check=True, capture_output=True, text=True)
     summary = json.loads(res.stdout)
     rss_kb = int(re.search(r"Maximum resident set size \(kbytes\): (\d+)", res.stderr).group(1))
@@ -60,20 +64,33 @@ def main():
     ap.add_argument("--rounds", type=int, default=3)
     ap.add_argument("--physics-seconds", type=float, default=2.0)
     ap.add_argument("--config", help="PPO config JSON for train (default: the defaults)")
+    ap.add_argument("--variant", action="append", default=[],
+                    help="NAME=JSON PpoConfig overrides (repeat to compare configurations)")
     args = ap.parse_args()
     policies = args.policy or ["graph", "mlp"]
     args.builds = [b.split("=", 1) if "=" in b else (b, b) for b in args.morphogen]
     print(f"load before: {os.getloadavg()[0]:.2f}")
     phys, rates, cpu_rates, rss = {}, {}, {}, {}
     with tempfile.TemporaryDirectory() as tmp:
+        runs = []
+        for name, binary in args.builds:
+            if not args.variant:
+                runs.append((name, binary, args.config))
+            for v in args.variant:
+                vname, vjson = v.split("=", 1)
+                path = os.path.join(tmp, f"{vname}.json")
+                with open(path, "w") as f:
+                    f.write(vjson)
+                runs.append((f"{name} {vname}" if len(args.builds) > 1 else vname, binary, path))
+        args.runs = [name for name, _, _ in runs]
         for r in range(args.rounds):
             for robot in args.robot:
                 task, xml = robot.split(":", 1)
                 phys.setdefault(xml, []).append(physics(args, xml))
                 for p in policies:
-                    for name, binary in args.builds:
-                        out = os.path.join(tmp, f"{task}-{p}-{name}-{r}")
-                        rate, mb, per_cpu = train(args, binary, task, xml, p, out)
+                    for i, (name, binary, config) in enumerate(runs):
+                        out = os.path.join(tmp, f"{task}-{p}-{i}-{r}")
+                        rate, mb, per_cpu = train(args, binary, config, task, xml, p, out)
                         rates.setdefault((xml, p, name), []).append(rate)
                         cpu_rates.setdefault((xml, p, name), []).append(per_cpu)
                         rss.setdefault((xml, p, name), []).append(mb)
@@ -85,7 +102,7 @@ def main():
         _, xml = robot.split(":", 1)
         ph = statistics.median(phys[xml])
         for p in policies:
-            for name, _ in args.builds:
+            for name in args.runs:
                 key = (xml, p, name)
                 tr = statistics.median(rates[key])
                 per = ", ".join(f"{x:.0f}" for x in rates[key])
