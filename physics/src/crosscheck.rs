@@ -595,22 +595,15 @@ pub const OVERRIDES: &[(&str, Backend, &str, f64, &str)] = &[
     (
         "p_cylinder_pairs",
         Backend::Articulated,
-        "contacts_box-cylinder_count_mismatch",
-        4.480000e+02,
-        CYLINDER_PAIRS,
-    ),
-    (
-        "p_cylinder_pairs",
-        Backend::Articulated,
         "contacts_box-cylinder_pos_m",
-        9.000000e-04,
+        5.900000e-02,
         CYLINDER_PAIRS,
     ),
     (
         "p_cylinder_pairs",
         Backend::Articulated,
         "contacts_box-cylinder_depth_m",
-        8.000000e-07,
+        2.600000e-03,
         CYLINDER_PAIRS,
     ),
     (
@@ -748,7 +741,7 @@ const PAIRS_CAPSULE_BOX: &str = "capsule-box: at MuJoCo's states our contacts eq
 /// Why `o_box_box` misses the articulated limits.
 const BOX_STACKS: &str = "box stacks with 4-8 contacts each: qvel inside the window reaches 6.2e-8 (qpos 2.2e-10; every contact at MuJoCo's states to 1e-11 m); the stiff multi-contact impacts amplify the solver-tolerance differences more than the robots do (docs/physics.md section 7)";
 /// Why `p_cylinder_pairs` misses the articulated limits.
-const CYLINDER_PAIRS: &str = "cylinder pairs other than cylinder-plane and sphere-cylinder go through parry's GJK/EPA (f64, one contact); MuJoCo 4's multi-contact convex collider gives 2-4 for a cylinder flat on a box, capsule or cylinder, so counts differ from the first such contact and the trajectory separates (docs/physics.md section 5)";
+const CYLINDER_PAIRS: &str = "a cylinder on a box face gets MuJoCo 4's multi-contact (its cap as a 16-gon or its side line clipped by the face): counts match everywhere and points to 1e-11 m, except where more than four cap vertices are under the face and MuJoCo's greedy largest-quadrilateral search picks another four of the regular 16-gon (ties broken by rounding; 0.039 m = one vertex step); capsule-cylinder and cylinder-cylinder go through parry's GJK/EPA with one contact where MuJoCo 4 gives 2-4; the trajectory separates from the first such contact (docs/fidelity.md)";
 /// Why `q_ellipsoid_pairs` misses the articulated limits.
 const ELLIPSOID_PAIRS: &str = "ellipsoid pairs other than ellipsoid-plane go through parry's GJK/EPA (f64): counts and depths agree with MuJoCo's at its states (one contact, depth to 1e-6 m, MuJoCo's ccd_tolerance), but the points differ by up to 2.8e-4 m (EPA witness points on flat faces), so the trajectory separates within 0.1 s (docs/physics.md section 5)";
 /// Why rapier misses the rest height of the contact-pair scenes.

@@ -7,8 +7,9 @@
 //!   This is the scheme MuJoCo's own box–box collider describes.
 //! * Pairs with an ellipsoid or a cylinder that have no analytic collider (against spheres,
 //!   capsules, boxes, ellipsoids, cylinders): one contact from parry's GJK/EPA on the two
-//!   support functions, in f64 (`parry3d-f64`; MuJoCo's convex collider is f64 too). MuJoCo's
-//!   multi-contact convex collider returns up to 4 contacts for flat cylinder pairs.
+//!   support functions, in f64 (`parry3d-f64`; MuJoCo's convex collider is f64 too). For a
+//!   cylinder on a box, MuJoCo 4's multi-contact step follows (`super::cylinder_box`);
+//!   capsule–cylinder and cylinder–cylinder keep one contact where MuJoCo 4 returns up to 4.
 
 use mjcf::GeomKind;
 use parry3d_f64::math::{Pose, Rot3, Vector};
@@ -143,6 +144,20 @@ pub fn convex_convex(
         tangent: [0.0; 3],
     };
     1
+}
+
+/// Cylinder (geom 1) : box (geom 2): the GJK/EPA contact, replaced by MuJoCo 4's multi-contact
+/// step when a cap or the side of the cylinder lies on a face of the box
+/// (`super::cylinder_box::cylinder_box_multi`; only without margin, as in MuJoCo).
+pub fn cylinder_box(s: &Scene, g1: usize, g2: usize, margin: f64, out: &mut [PreContact]) -> usize {
+    if convex_convex(s, g1, g2, margin, &mut out[..1]) == 0 {
+        return 0;
+    }
+    if margin > 0.0 || out.len() == 1 {
+        return 1;
+    }
+    let normal = out[0].normal;
+    super::cylinder_box::cylinder_box_multi(s, g1, g2, normal, margin, out).unwrap_or(1)
 }
 
 struct BoxFrame {

@@ -11,10 +11,12 @@
 //!
 //! Narrow phase: exact analytic colliders in [`primitive`] (plane, sphere, capsule, cylinder,
 //! ellipsoid), [`boxes`] (sphere–box, capsule–box) and [`hfield`] (height fields, as
-//! triangle pairs); [`convex`] covers the remaining convex pairs through parry3d.
+//! triangle pairs); [`convex`] covers the remaining convex pairs through parry3d, with MuJoCo 4's
+//! multi-contact step for a cylinder on a box face ([`cylinder_box`]).
 
 mod boxes;
 mod convex;
+mod cylinder_box;
 mod hfield;
 mod primitive;
 
@@ -136,6 +138,7 @@ fn collider_for(k1: GeomKind, k2: GeomKind) -> Option<(Collider, usize)> {
         (Box, Box) => (convex::box_box, 8),
         (Sphere, Ellipsoid) => (convex::convex_convex, 1),
         (Capsule, Ellipsoid) | (Capsule, Cylinder) => (convex::convex_convex, 1),
+        (Cylinder, Box) => (convex::cylinder_box, cylinder_box::CYLINDER_BOX_CONTACTS),
         (Ellipsoid, _) | (Cylinder, _) => (convex::convex_convex, 1),
         _ => return None,
     })
