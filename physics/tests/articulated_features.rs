@@ -1,6 +1,6 @@
 //! The articulated backend against MuJoCo 4.0.1 on small models for the features the
 //! gymnasium files do not exercise (`tests/data/articulated/`, written by
-//! `physics/tests/articulated_support/make_reference.py`): ball and slide joints, welded
+//! `tests/mujoco/references.py --set features`): ball and slide joints, welded
 //! bodies, joint offsets and `ref`, springs, dry friction, ball limits, force ranges, Euler and
 //! RK4; cylinders, ellipsoids, boxes, spheres and capsules on a plane with condim 1/3/4/6,
 //! priority, solmix, margin and gap; self-collision inside one tree; height-field and box

@@ -1,8 +1,7 @@
-//! The stored MuJoCo references are what the project's generators write: real MuJoCo 4.0.1
+//! The stored MuJoCo references are what the project's generator writes: real MuJoCo 4.0.1
 //! (through `MORPHOGEN_PYTHON`) runs `tests/mujoco/references.py` (gymnasium robots, driven
-//! contact, contact pairs → `tests/data/reference/`) and
-//! `physics/tests/articulated_support/make_reference.py` (feature models →
-//! `tests/data/articulated/`) into a temporary directory, and every file must equal the stored
+//! contact, contact pairs → `tests/data/reference/`; with `--set features` the feature models
+//! of `tests/mujoco/features.py` → `tests/data/articulated/`) into a temporary directory, and every file must equal the stored
 //! one: the same files, the same keys, strings and integers equal, floats equal to 1e-12 +
 //! 1e-9·|x| (far below the stored precision's last digit, so any change of MuJoCo, a model or
 //! a scenario fails). Without `MORPHOGEN_PYTHON` it prints `SKIPPED` and passes; under `CI=1`
@@ -122,8 +121,8 @@ fn feature_rollouts_regenerate_identically() {
     let out = scratch("articulated-references");
     run(
         &py,
-        "physics/tests/articulated_support/make_reference.py",
-        &[&out],
+        "tests/mujoco/references.py",
+        &[Path::new("--set"), Path::new("features"), Path::new("--outdir"), &out],
     );
     compare_dirs(&out, &repo().join("tests/data/articulated"));
     let _ = std::fs::remove_dir_all(&out);

@@ -16,7 +16,12 @@ The output is deterministic (same files on every run with the same MuJoCo build)
 `physics/tests/mujoco_regenerate.rs` runs this script into a temporary directory and compares
 its output with the stored files.
 
-Usage: python3 tests/mujoco/references.py [--outdir DIR] [--only NAME[,NAME...]]
+With `--set features` it writes the articulated backend's feature rollouts in
+tests/data/articulated/ instead (small models for ball and slide joints, welds, friction,
+contact mixing, height fields; `features.py`).
+
+Usage: python3 tests/mujoco/references.py [--set reference|features] [--outdir DIR]
+       [--only NAME[,NAME...]]
 Needs: pip install mujoco==4.0.1 numpy
 """
 import argparse
@@ -30,6 +35,8 @@ import numpy as np
 
 os.environ.setdefault("MUJOCO_GL", "disable")
 import mujoco  # noqa: E402
+
+import features  # noqa: E402  (tests/mujoco/features.py)
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 REPO = os.path.normpath(os.path.join(HERE, "..", ".."))
@@ -466,9 +473,16 @@ def build(entry):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--outdir", default=os.path.join(REPO, "tests", "data", "reference"))
-    ap.add_argument("--only", default="", help="comma-separated scenario names")
+    ap.add_argument("--set", choices=["reference", "features"], default="reference",
+                    help="reference: the rollouts of tests/data/reference (default); features: "
+                         "the articulated feature models of tests/data/articulated")
+    ap.add_argument("--outdir", help="output directory (default: the set's tests/data folder)")
+    ap.add_argument("--only", default="", help="comma-separated scenario names (reference set)")
     args = ap.parse_args()
+    if args.set == "features":
+        features.write(args.outdir or os.path.join(REPO, "tests", "data", "articulated"))
+        return
+    args.outdir = args.outdir or os.path.join(REPO, "tests", "data", "reference")
     only = {n for n in args.only.split(",") if n}
     os.makedirs(args.outdir, exist_ok=True)
     known = [e[0] for e in scenarios()]

@@ -1,4 +1,3 @@
-#!/usr/bin/env python3
 """MuJoCo reference rollouts for the articulated backend's feature tests.
 
 Writes tests/data/articulated/<name>.json for small models that exercise what the gymnasium
@@ -10,17 +9,15 @@ self-collision inside one tree (c); height-field terrain (d); box terrain (e).
 Each file holds the XML, the initial state, the control (constant), and every `stride`-th
 state (qpos, qvel, energy, ncon) of `mj_step` with MuJoCo 4.0.1.
 
-Usage: python3 physics/tests/articulated_support/make_reference.py [OUTDIR]
-(default OUTDIR: tests/data/articulated next to this repository's physics/).
+Written by `tests/mujoco/references.py --set features [--outdir DIR]` (default DIR:
+tests/data/articulated).
 """
 import json
 import os
-import sys
 
 import numpy as np
 
-os.environ.setdefault("MUJOCO_GL", "disable")
-import mujoco  # noqa: E402
+import mujoco
 
 JOINTS = """<mujoco model="joints">
   <compiler angle="radian"/>
@@ -218,10 +215,8 @@ def rollout(name, xml, nsteps, stride, qpos=None, qvel=None, ctrl=None, note="")
                 body_mass=m.body_mass.tolist(), **rows)
 
 
-def main():
-    here = os.path.dirname(os.path.abspath(__file__))
-    out = sys.argv[1] if len(sys.argv) > 1 else os.path.join(here, "..", "..", "..", "tests", "data",
-                                                             "articulated")
+def write(out):
+    """Writes every feature file into `out`."""
     os.makedirs(out, exist_ok=True)
     files = []
     for integ in ["Euler", "RK4"]:
@@ -256,7 +251,3 @@ def main():
         with open(path, "w") as fh:
             json.dump(f, fh, separators=(",", ":"))
         print(f"wrote {path} ({os.path.getsize(path) / 1e3:.0f} kB), final ncon {f['ncon'][-1]}")
-
-
-if __name__ == "__main__":
-    main()
