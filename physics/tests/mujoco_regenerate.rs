@@ -122,7 +122,12 @@ fn feature_rollouts_regenerate_identically() {
     run(
         &py,
         "tests/mujoco/references.py",
-        &[Path::new("--set"), Path::new("features"), Path::new("--outdir"), &out],
+        &[
+            Path::new("--set"),
+            Path::new("features"),
+            Path::new("--outdir"),
+            &out,
+        ],
     );
     compare_dirs(&out, &repo().join("tests/data/articulated"));
     let _ = std::fs::remove_dir_all(&out);

@@ -252,7 +252,10 @@ mod tests {
             assert!((r - 0.1).abs() < 1e-15 && (c.pos[2] - 0.0995).abs() < 1e-15);
         }
         // on its side (axis along y), 0.5 mm deep: the two ends of the lowest line
-        let side = quat_to_mat(quat_axis_angle([1.0, 0.0, 0.0], std::f64::consts::FRAC_PI_2));
+        let side = quat_to_mat(quat_axis_angle(
+            [1.0, 0.0, 0.0],
+            std::f64::consts::FRAC_PI_2,
+        ));
         let xpos = [[0.0, 0.0, 0.1995], [0.0; 3]];
         let xmat = [side, EYE3];
         let s = scene(&geoms, &xpos, &xmat);
@@ -265,6 +268,9 @@ mod tests {
         let tilt = quat_to_mat(quat_axis_angle([1.0, 0.0, 0.0], 0.5));
         let xmat = [tilt, EYE3];
         let s = scene(&geoms, &xpos, &xmat);
-        assert_eq!(cylinder_box_multi(&s, 0, 1, [0.0, 0.0, -1.0], 0.0, &mut out), None);
+        assert_eq!(
+            cylinder_box_multi(&s, 0, 1, [0.0, 0.0, -1.0], 0.0, &mut out),
+            None
+        );
     }
 }
