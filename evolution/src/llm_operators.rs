@@ -273,7 +273,7 @@ pub fn install(
 ) -> Result<LlmHandle> {
     let err = |e: &dyn std::fmt::Display| EvolutionError::Config(format!("LLM operator: {e}"));
     std::fs::create_dir_all(run_dir).map_err(|e| EvolutionError::io(run_dir, e))?;
-    let path = run_dir.join("llm_calls.jsonl");
+    let path = crate::rundir::llm_calls_path(run_dir);
     let log = match checkpointed_log_bytes(run_dir)? {
         Some(bytes) => llm::CallLog::open_truncated(path, bytes),
         None => llm::CallLog::open(path),

@@ -437,6 +437,16 @@ pub fn is_run_dir(dir: &Path) -> bool {
     dir.join("config.json").is_file() && dir.join("individuals.jsonl").is_file()
 }
 
+/// The LLM operators' call log of the run in `dir` (`llm_calls.jsonl`).
+pub fn llm_calls_path(dir: &Path) -> PathBuf {
+    dir.join("llm_calls.jsonl")
+}
+
+/// Whether `dir` holds a run's checkpoint (`state.json`), i.e. a run that can be resumed.
+pub fn has_checkpoint(dir: &Path) -> bool {
+    dir.join("state.json").is_file()
+}
+
 /// The default place for what a tool makes from the run in `run`: a sibling named after it,
 /// `runs/x` → `runs/x-<suffix>` (never inside the run directory).
 pub fn beside(run: &Path, suffix: &str) -> PathBuf {

@@ -253,7 +253,7 @@ fn evolve_one(
 ) -> Result<(u32, u64, bool, f64)> {
     let started = Instant::now();
     let parts = factory(&config, dir)?;
-    let mut engine = if dir.join("state.json").is_file() {
+    let mut engine = if evolution::rundir::has_checkpoint(dir) {
         let stored = evolution::RunDir::existing(dir)?.read_config()?;
         if stored.operator != config.operator
             || stored.task != config.task
