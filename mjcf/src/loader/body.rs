@@ -461,36 +461,46 @@ impl<'c, 'a> Builder<'c, 'a> {
         if !name.is_empty() && self.model.geom_id(&name).is_some() {
             r.error(Some("name"), format!("repeated geom name '{name}'"));
         }
-        let kind = match r.keyword(
-            "type",
-            &[
-                ("plane", Some(GeomKind::Plane)),
-                ("hfield", Some(GeomKind::HField)),
-                ("sphere", Some(GeomKind::Sphere)),
-                ("capsule", Some(GeomKind::Capsule)),
-                ("ellipsoid", Some(GeomKind::Ellipsoid)),
-                ("cylinder", Some(GeomKind::Cylinder)),
-                ("box", Some(GeomKind::Box)),
-                ("mesh", None),
-                ("sdf", None),
-            ],
-        ) {
-            Some(Some(k)) => k,
-            Some(None) => {
-                r.error(Some("type"), "mesh and sdf geoms are not supported");
-                GeomKind::Sphere
-            }
-            None => GeomKind::Sphere,
-        };
-        if r.has("mesh") && kind != GeomKind::Sphere {
-            r.error(Some("mesh"), "mesh geoms are not supported");
-        } else if r.has("mesh") {
-            r.error(Some("mesh"), "geoms fitted to meshes are not supported");
+        let kind = geom_kind(&r);
+        let (mut g, read) = self.read_geom(&r, elem, path, name, kind, body);
+
+        // Compile (MuJoCo's mjCGeom::Compile).
+        g.hfield = self.geom_hfield(&r, &read.hfield_name, kind);
+        if let Some(ft) = read.fromto {
+            geom_fromto_frame(&r, &ft, read.alt, &mut g);
         }
-        let (mut size, _) = r.partial("size", [0.0; 3]);
-        let contype = self.nonneg(&r, "contype", 1);
-        let conaffinity = self.nonneg(&r, "conaffinity", 1);
-        let condim = self.nonneg(&r, "condim", 3);
+        let sizes_ok = self.check_geom_size(&r, &mut g);
+        let inertia = if sizes_ok {
+            self.geom_mass(&r, &mut g, read.mass_attr)
+        } else {
+            [0.0; 3]
+        };
+        r.finish();
+        g.fromto = read
+            .fromto
+            .or_else(|| exact_fromto(kind, &g.pos, &g.quat, &g.size));
+        let id = self.model.geoms.len();
+        self.model.geoms.push(g);
+        self.geom_inertia.push(inertia);
+        self.geom_src.push((elem.pos, path.to_string()));
+        self.model.bodies[body].geoms.push(id);
+    }
+
+    /// Reads a `<geom>`'s attributes (in the order MuJoCo's reader does) into a
+    /// geom that is not compiled yet, plus the attributes compilation consumes.
+    fn read_geom(
+        &mut self,
+        r: &Reader<'_, '_>,
+        elem: &Element,
+        path: &str,
+        name: String,
+        kind: GeomKind,
+        body: usize,
+    ) -> (Geom, GeomRead) {
+        let (size, _) = r.partial("size", [0.0; 3]);
+        let contype = self.nonneg(r, "contype", 1);
+        let conaffinity = self.nonneg(r, "conaffinity", 1);
+        let condim = self.nonneg(r, "condim", 3);
         if ![1, 3, 4, 6].contains(&condim) {
             r.error(
                 Some("condim"),
@@ -501,7 +511,7 @@ impl<'c, 'a> Builder<'c, 'a> {
         let priority = r.int("priority").unwrap_or(0) as i32;
         let (friction, _) = r.partial("friction", [1.0, 0.005, 0.0001]);
         let mass_attr = r.f64("mass");
-        let mut density = r.f64("density").unwrap_or(1000.0);
+        let density = r.f64("density").unwrap_or(1000.0);
         if r.bool("shellinertia") == Some(true) {
             r.error(Some("shellinertia"), "shell inertia is not supported");
         }
@@ -523,27 +533,51 @@ impl<'c, 'a> Builder<'c, 'a> {
         }
         let hfield_name = r.str("hfield");
         let fromto = r.vec::<6>("fromto");
-        let mut pos = r.vec::<3>("pos").unwrap_or([0.0; 3]);
-        let alt = self.orientation(&r);
-        if let Some(shape) = r.str("fluidshape")
-            && shape != "none"
-        {
-            r.error(
-                Some("fluidshape"),
-                "the ellipsoid fluid model (fluidshape) is not supported",
-            );
-        }
-        let (surfacevel, _) = r.partial("surfacevel", [0.0; 6]);
-        if surfacevel != [0.0; 6] {
-            r.error(Some("surfacevel"), "geom surfacevel is not supported");
-        }
-        if r.f64("adhesion").is_some_and(|x| x != 0.0) {
-            r.error(Some("adhesion"), "geom adhesion is not supported");
-        }
-        r.accept(&["user", "fluidcoef", "fitscale"]);
+        let pos = r.vec::<3>("pos").unwrap_or([0.0; 3]);
+        let alt = self.orientation(r);
+        reject_unsupported_geom_attrs(r);
+        let geom = Geom {
+            name,
+            kind,
+            body,
+            size,
+            pos,
+            quat: alt.unwrap_or(QUAT_IDENTITY),
+            fromto: None,
+            mass: 0.0,
+            density,
+            friction,
+            contype,
+            conaffinity,
+            condim,
+            priority,
+            margin,
+            gap,
+            solref,
+            solimp,
+            solmix,
+            hfield: None,
+            rgba,
+            material,
+            group,
+        };
+        let read = GeomRead {
+            mass_attr,
+            hfield_name,
+            fromto,
+            alt,
+        };
+        (geom, read)
+    }
 
-        // Compile (MuJoCo's mjCGeom::Compile).
-        let hfield = match (&hfield_name, kind) {
+    /// Resolves the `hfield` attribute, which only `type="hfield"` geoms have.
+    fn geom_hfield(
+        &self,
+        r: &Reader<'_, '_>,
+        hfield_name: &Option<String>,
+        kind: GeomKind,
+    ) -> Option<usize> {
+        match (hfield_name, kind) {
             (Some(h), GeomKind::HField) => match self.hfield_ids.get(h) {
                 Some(&id) => Some(id),
                 None => {
@@ -563,39 +597,14 @@ impl<'c, 'a> Builder<'c, 'a> {
                 None
             }
             (None, _) => None,
-        };
-        let mut quat = alt.unwrap_or(QUAT_IDENTITY);
-        if let Some(ft) = fromto {
-            if !matches!(
-                kind,
-                GeomKind::Capsule | GeomKind::Cylinder | GeomKind::Ellipsoid | GeomKind::Box
-            ) {
-                r.error(
-                    Some("fromto"),
-                    "fromto needs a capsule, cylinder, box or ellipsoid geom",
-                );
-            }
-            if pos != [0.0; 3] {
-                r.error(
-                    Some("pos"),
-                    "both pos and fromto are given; use one of them",
-                );
-            }
-            if alt.is_some() {
-                r.error(
-                    Some("fromto"),
-                    "fromto sets the orientation; do not also give quat/euler/...",
-                );
-            }
-            match fromto_frame(&ft, kind, &mut size) {
-                Some((p, q)) => {
-                    pos = p;
-                    quat = q;
-                }
-                None => r.error(Some("fromto"), "the fromto points are (nearly) the same"),
-            }
         }
+    }
+
+    /// Checks the sizes the geom's type uses (zeroing the others) and takes an
+    /// hfield geom's size from its asset. Returns whether no size was rejected.
+    fn check_geom_size(&self, r: &Reader<'_, '_>, g: &mut Geom) -> bool {
         let errors_before = self.ctx.diags.borrow().len();
+        let kind = g.kind;
         let nsize = match kind {
             GeomKind::Plane | GeomKind::HField => 0,
             GeomKind::Sphere => 1,
@@ -603,14 +612,14 @@ impl<'c, 'a> Builder<'c, 'a> {
             GeomKind::Ellipsoid | GeomKind::Box => 3,
         };
         if kind == GeomKind::Plane {
-            if size[2] <= 0.0 {
+            if g.size[2] <= 0.0 {
                 r.error(
                     Some("size"),
                     "a plane's size[2] (grid spacing) must be positive",
                 );
             }
         } else {
-            for (i, s) in size.iter().enumerate().take(nsize) {
+            for (i, s) in g.size.iter().enumerate().take(nsize) {
                 if *s <= 0.0 {
                     r.error(
                         Some("size"),
@@ -621,85 +630,61 @@ impl<'c, 'a> Builder<'c, 'a> {
                     );
                 }
             }
-            for s in size.iter_mut().skip(nsize) {
+            for s in g.size.iter_mut().skip(nsize) {
                 *s = 0.0;
             }
         }
-        if let Some(h) = hfield {
+        if let Some(h) = g.hfield {
             let hs = self.model.hfields[h].size;
-            size = [hs[0], hs[1], 0.25 * hs[2] + 0.5 * hs[3]];
+            g.size = [hs[0], hs[1], 0.25 * hs[2] + 0.5 * hs[3]];
         }
-        let b = &self.model.bodies[body];
         // No mass from a geom whose sizes were just rejected (it would only add noise).
-        let sizes_ok = self.ctx.diags.borrow().len() == errors_before;
-        let infer = sizes_ok
-            && body > 0
+        self.ctx.diags.borrow().len() == errors_before
+    }
+
+    /// Infers the geom's mass and density (from `mass`, or `density` × volume)
+    /// when it contributes to its body's inertia; returns its principal inertia.
+    fn geom_mass(&self, r: &Reader<'_, '_>, g: &mut Geom, mass_attr: Option<f64>) -> [f64; 3] {
+        let b = &self.model.bodies[g.body];
+        let infer = g.body > 0
             && (!b.explicit_inertial || self.settings.inertia_from_geom == InertiaFromGeom::True)
-            && (0..=5).contains(&group);
-        let mut mass = 0.0;
+            && (0..=5).contains(&g.group);
         let mut inertia = [0.0; 3];
-        if infer {
-            let volume = geom_volume(kind, &size);
-            match mass_attr {
-                Some(0.0) => {
-                    density = 0.0;
-                }
-                Some(m) => {
-                    if volume > EPS {
-                        mass = m;
-                        density = m / volume;
-                        inertia = geom_inertia(kind, &size, mass);
-                    } else {
-                        // MuJoCo silently drops the mass of such a geom; that is never meant.
-                        r.error(
-                            Some("mass"),
-                            format!(
-                                "the geom's volume ({volume:e} m³) is too small for its mass to be used (at least 1e-14 m³)"
-                            ),
-                        );
-                    }
-                }
-                None => {
-                    if density != 0.0 {
-                        mass = density * volume;
-                        inertia = geom_inertia(kind, &size, mass);
-                    }
+        if !infer {
+            return inertia;
+        }
+        let (kind, size) = (g.kind, g.size);
+        let volume = geom_volume(kind, &size);
+        match mass_attr {
+            Some(0.0) => {
+                g.density = 0.0;
+            }
+            Some(m) => {
+                if volume > EPS {
+                    g.mass = m;
+                    g.density = m / volume;
+                    inertia = geom_inertia(kind, &size, g.mass);
+                } else {
+                    // MuJoCo silently drops the mass of such a geom; that is never meant.
+                    r.error(
+                        Some("mass"),
+                        format!(
+                            "the geom's volume ({volume:e} m³) is too small for its mass to be used (at least 1e-14 m³)"
+                        ),
+                    );
                 }
             }
-            if mass < 0.0 || density < 0.0 || inertia.iter().any(|&x| x < 0.0) {
-                r.error(None, "geom mass, inertia or density is negative");
+            None => {
+                if g.density != 0.0 {
+                    g.mass = g.density * volume;
+                    inertia = geom_inertia(kind, &size, g.mass);
+                }
             }
         }
-        r.finish();
-        let id = self.model.geoms.len();
-        self.model.geoms.push(Geom {
-            name,
-            kind,
-            body,
-            size,
-            pos,
-            quat,
-            fromto: fromto.or_else(|| exact_fromto(kind, &pos, &quat, &size)),
-            mass,
-            density,
-            friction,
-            contype,
-            conaffinity,
-            condim,
-            priority,
-            margin,
-            gap,
-            solref,
-            solimp,
-            solmix,
-            hfield,
-            rgba,
-            material,
-            group,
-        });
-        self.geom_inertia.push(inertia);
-        self.geom_src.push((elem.pos, path.to_string()));
-        self.model.bodies[body].geoms.push(id);
+        if g.mass < 0.0 || g.density < 0.0 || inertia.iter().any(|&x| x < 0.0) {
+            r.error(None, "geom mass, inertia or density is negative");
+        }
+        inertia
     }
 
     fn nonneg(&self, r: &Reader<'_, '_>, attr: &str, default: u32) -> u32 {
@@ -1002,6 +987,99 @@ impl<'c, 'a> Builder<'c, 'a> {
                 ),
             );
         }
+    }
+}
+
+/// The attributes of a `<geom>` that compilation consumes (they are not fields of [`Geom`]).
+struct GeomRead {
+    mass_attr: Option<f64>,
+    hfield_name: Option<String>,
+    fromto: Option<[f64; 6]>,
+    alt: Option<Quat>,
+}
+
+/// A `<geom>`'s `type` (mesh and sdf geoms are rejected and read as spheres).
+fn geom_kind(r: &Reader<'_, '_>) -> GeomKind {
+    let kind = match r.keyword(
+        "type",
+        &[
+            ("plane", Some(GeomKind::Plane)),
+            ("hfield", Some(GeomKind::HField)),
+            ("sphere", Some(GeomKind::Sphere)),
+            ("capsule", Some(GeomKind::Capsule)),
+            ("ellipsoid", Some(GeomKind::Ellipsoid)),
+            ("cylinder", Some(GeomKind::Cylinder)),
+            ("box", Some(GeomKind::Box)),
+            ("mesh", None),
+            ("sdf", None),
+        ],
+    ) {
+        Some(Some(k)) => k,
+        Some(None) => {
+            r.error(Some("type"), "mesh and sdf geoms are not supported");
+            GeomKind::Sphere
+        }
+        None => GeomKind::Sphere,
+    };
+    if r.has("mesh") && kind != GeomKind::Sphere {
+        r.error(Some("mesh"), "mesh geoms are not supported");
+    } else if r.has("mesh") {
+        r.error(Some("mesh"), "geoms fitted to meshes are not supported");
+    }
+    kind
+}
+
+/// Rejects the geom attributes we do not simulate and accepts the ignored ones.
+fn reject_unsupported_geom_attrs(r: &Reader<'_, '_>) {
+    if let Some(shape) = r.str("fluidshape")
+        && shape != "none"
+    {
+        r.error(
+            Some("fluidshape"),
+            "the ellipsoid fluid model (fluidshape) is not supported",
+        );
+    }
+    let (surfacevel, _) = r.partial("surfacevel", [0.0; 6]);
+    if surfacevel != [0.0; 6] {
+        r.error(Some("surfacevel"), "geom surfacevel is not supported");
+    }
+    if r.f64("adhesion").is_some_and(|x| x != 0.0) {
+        r.error(Some("adhesion"), "geom adhesion is not supported");
+    }
+    r.accept(&["user", "fluidcoef", "fitscale"]);
+}
+
+/// Places a geom given by `fromto` (which sets its position, orientation and
+/// length), after checking that nothing else sets them.
+fn geom_fromto_frame(r: &Reader<'_, '_>, ft: &[f64; 6], alt: Option<Quat>, g: &mut Geom) {
+    let kind = g.kind;
+    if !matches!(
+        kind,
+        GeomKind::Capsule | GeomKind::Cylinder | GeomKind::Ellipsoid | GeomKind::Box
+    ) {
+        r.error(
+            Some("fromto"),
+            "fromto needs a capsule, cylinder, box or ellipsoid geom",
+        );
+    }
+    if g.pos != [0.0; 3] {
+        r.error(
+            Some("pos"),
+            "both pos and fromto are given; use one of them",
+        );
+    }
+    if alt.is_some() {
+        r.error(
+            Some("fromto"),
+            "fromto sets the orientation; do not also give quat/euler/...",
+        );
+    }
+    match fromto_frame(ft, kind, &mut g.size) {
+        Some((p, q)) => {
+            g.pos = p;
+            g.quat = q;
+        }
+        None => r.error(Some("fromto"), "the fromto points are (nearly) the same"),
     }
 }
 
