@@ -532,6 +532,17 @@ fn write_outputs(results: &ExperimentResults, out: &Path) -> Result<()> {
 
 /// The whole `results.md`.
 pub fn results_markdown(r: &ExperimentResults) -> String {
+    let mut s = results_header(r);
+    push_score_table(&mut s, r);
+    push_improvement(&mut s, r);
+    push_diversity(&mut s, r);
+    push_similarity(&mut s, r);
+    push_runs(&mut s, r);
+    s
+}
+
+/// Title, command and the paragraph describing the experiment's setup.
+fn results_header(r: &ExperimentResults) -> String {
     let c = &r.config;
     let e = &c.evolution;
     let f = &c.final_eval;
@@ -565,8 +576,19 @@ pub fn results_markdown(r: &ExperimentResults) -> String {
         f.first_seed + f.seeds as u64 - 1,
         f.eval_episodes,
     ));
+    s
+}
 
-    // Table 1
+/// A design's proxy fitness as a table cell (`–` when it has none).
+fn proxy_cell(d: &DesignResult) -> String {
+    d.design
+        .proxy_fitness
+        .map_or("–".into(), |v| format!("{v:.3}"))
+}
+
+/// Table 1: every operator's ranked designs and the seed designs.
+fn push_score_table(s: &mut String, r: &ExperimentResults) {
+    let ctl = &r.seeds.controller;
     s.push_str(&format!("## Locomotion score ({ctl}; paper Table 1)\n\n"));
     let mut t = Table::new(&[
         "method",
@@ -584,9 +606,7 @@ pub fn results_markdown(r: &ExperimentResults) -> String {
                 format!("`{}`", d.design.label),
                 pm(d.distance_mean, d.distance_std, 3),
                 pm(d.return_mean, d.return_std, 1),
-                d.design
-                    .proxy_fitness
-                    .map_or("–".into(), |v| format!("{v:.3}")),
+                proxy_cell(d),
             ]);
         }
     }
@@ -598,9 +618,7 @@ pub fn results_markdown(r: &ExperimentResults) -> String {
             format!("`{}`", d.design.label),
             pm(d.distance_mean, d.distance_std, 3),
             pm(d.return_mean, d.return_std, 1),
-            d.design
-                .proxy_fitness
-                .map_or("–".into(), |v| format!("{v:.3}")),
+            proxy_cell(d),
         ]);
     }
     s.push_str(&t.render());
@@ -610,60 +628,66 @@ pub fn results_markdown(r: &ExperimentResults) -> String {
          (superscript = rank). ",
     );
     s.push_str(&return_note(&r.task));
+}
 
-    // improvement over the seed designs
+/// Each operator's best design against the best seed design.
+fn push_improvement(s: &mut String, r: &ExperimentResults) {
     s.push_str("## Improvement of each operator's best design over the best seed design\n\n");
     match r.seeds.best_seed() {
-        Some(seed) => {
-            s.push_str(&format!(
-                "Best seed design (by final distance): `{}`, distance {} m, return {}, proxy fitness {}.\n\n",
-                seed.design.label,
-                pm(seed.distance_mean, seed.distance_std, 3),
-                pm(seed.return_mean, seed.return_std, 1),
-                seed.design
-                    .proxy_fitness
-                    .map_or("–".into(), |v| format!("{v:.3}"))
-            ));
-            let best_seed_proxy = r
-                .seeds
-                .designs
-                .iter()
-                .filter_map(|d| d.design.proxy_fitness)
-                .fold(f64::NEG_INFINITY, f64::max);
-            let mut t = Table::new(&[
-                "operator",
-                "best design",
-                &format!("distance m ({ctl})"),
-                "vs seed",
-                &format!("return ({ctl})"),
-                "vs seed",
-                "best proxy fitness",
-                "vs best seed proxy",
-            ]);
-            for op in &r.operators {
-                let Some(b) = op.best() else { continue };
-                t.row(vec![
-                    op.operator.to_string(),
-                    format!("`{}`", b.design.label),
-                    pm(b.distance_mean, b.distance_std, 3),
-                    percent_change(b.distance_mean, seed.distance_mean),
-                    pm(b.return_mean, b.return_std, 1),
-                    percent_change(b.return_mean, seed.return_mean),
-                    op.best_proxy.map_or("–".into(), |v| format!("{v:.3}")),
-                    op.best_proxy
-                        .map_or("–".into(), |v| percent_change(v, best_seed_proxy)),
-                ]);
-            }
-            s.push_str(&t.render());
-        }
+        Some(seed) => push_improvement_table(s, r, seed),
         None => s.push_str("No seed design was evaluated.\n"),
     }
     s.push('\n');
+}
 
-    // Table 4 and Table 3
+/// The improvement table, relative to the best seed design `seed`.
+fn push_improvement_table(s: &mut String, r: &ExperimentResults, seed: &DesignResult) {
+    let ctl = &r.seeds.controller;
+    s.push_str(&format!(
+        "Best seed design (by final distance): `{}`, distance {} m, return {}, proxy fitness {}.\n\n",
+        seed.design.label,
+        pm(seed.distance_mean, seed.distance_std, 3),
+        pm(seed.return_mean, seed.return_std, 1),
+        proxy_cell(seed)
+    ));
+    let best_seed_proxy = r
+        .seeds
+        .designs
+        .iter()
+        .filter_map(|d| d.design.proxy_fitness)
+        .fold(f64::NEG_INFINITY, f64::max);
+    let mut t = Table::new(&[
+        "operator",
+        "best design",
+        &format!("distance m ({ctl})"),
+        "vs seed",
+        &format!("return ({ctl})"),
+        "vs seed",
+        "best proxy fitness",
+        "vs best seed proxy",
+    ]);
+    for op in &r.operators {
+        let Some(b) = op.best() else { continue };
+        t.row(vec![
+            op.operator.to_string(),
+            format!("`{}`", b.design.label),
+            pm(b.distance_mean, b.distance_std, 3),
+            percent_change(b.distance_mean, seed.distance_mean),
+            pm(b.return_mean, b.return_std, 1),
+            percent_change(b.return_mean, seed.return_mean),
+            op.best_proxy.map_or("–".into(), |v| format!("{v:.3}")),
+            op.best_proxy
+                .map_or("–".into(), |v| percent_change(v, best_seed_proxy)),
+        ]);
+    }
+    s.push_str(&t.render());
+}
+
+/// Table 4: diversity of each operator's top designs and of the seed designs.
+fn push_diversity(s: &mut String, r: &ExperimentResults) {
     s.push_str(&format!(
         "## Diversity of each operator's top {} designs (paper Table 4)\n\n",
-        c.diversity_top
+        r.config.diversity_top
     ));
     let mut t = Table::new(&[
         "designs of",
@@ -687,6 +711,10 @@ pub fn results_markdown(r: &ExperimentResults) -> String {
     }
     t.row(row("seed designs (reference)".into(), &r.seed_diversity));
     s.push_str(&t.render());
+}
+
+/// Table 3: similarity of each operator's best design to its closest seed design.
+fn push_similarity(s: &mut String, r: &ExperimentResults) {
     s.push_str("\n## Similarity of each operator's best design to its closest seed design (paper Table 3)\n\n");
     let mut t = Table::new(&[
         "operator",
@@ -707,8 +735,10 @@ pub fn results_markdown(r: &ExperimentResults) -> String {
         }
     }
     s.push_str(&t.render());
+}
 
-    // runs
+/// The runs table, the seed designs' evaluation time and the plots.
+fn push_runs(s: &mut String, r: &ExperimentResults) {
     s.push_str("\n## Runs\n\n");
     let mut t = Table::new(&[
         "operator",
@@ -744,7 +774,6 @@ pub fn results_markdown(r: &ExperimentResults) -> String {
          ![best proxy fitness per generation](fitness.png)\n\n![training curves](training.png)\n",
         r.seeds.seconds
     ));
-    s
 }
 
 /// Links to an operator's run directory, final evaluation, report and viewer.
