@@ -14,7 +14,7 @@ use super::RapierConfig;
 use super::hooks::ContactRules;
 use super::limits::{joint_axis, limit_softness};
 use super::math::{Iso, rotation_from_columns, to_pose, to_rrot, to_rv};
-use super::plan::{Inertial, LinkKind, Plan};
+use super::plan::{AxisUse, Inertial, LinkKind, Plan};
 use super::shapes::geom_shape;
 use crate::sim::SimError;
 
@@ -120,211 +120,271 @@ impl World {
         rules: &ContactRules,
         config: &RapierConfig,
     ) -> Result<World, SimError> {
-        let opt = &model.option;
-        let mut world = PhysicsWorld::new();
-        world.gravity = if opt.disable_gravity {
-            rapier3d::math::Vector::ZERO
-        } else {
-            to_rv(&super::math::vec3(opt.gravity))
-        };
-        let ip = &mut world.integration_parameters;
-        ip.dt = (opt.timestep / config.pipeline_steps(opt.timestep) as f64) as f32;
-        ip.num_solver_iterations = config.substeps(opt.timestep);
-        ip.num_internal_pgs_iterations = config.pgs_iterations.max(1);
-        ip.num_internal_stabilization_iterations = config.stabilization_iterations;
-        ip.max_ccd_substeps = 0;
-        ip.normalized_prediction_distance = (0.02f32).max(2.0 * rules.max_margin() + 0.01);
-        if let Some(f) = config.contact_frequency {
-            ip.contact_softness =
-                SpringCoefficients::new(f as f32, config.contact_damping_ratio as f32);
-            ip.static_contact_softness = ip.contact_softness;
+        let mut world = physics_world(model, rules, config);
+        let link_body = insert_link_bodies(&mut world, model, plan);
+        if !model.option.disable_contact {
+            insert_colliders(&mut world, model, plan, rules, &link_body)?;
         }
-
-        let ref_poses = reference_link_poses(model, plan);
-        let mut link_body = Vec::with_capacity(plan.links.len());
-        for (li, link) in plan.links.iter().enumerate() {
-            let builder = match link.kind {
-                LinkKind::Base => RigidBodyBuilder::fixed(),
-                _ => RigidBodyBuilder::dynamic()
-                    .additional_mass_properties(mass_properties(&link.inertial))
-                    .can_sleep(false),
-            };
-            let mut builder = builder.pose(to_pose(&ref_poses[li]));
-            if !matches!(link.kind, LinkKind::Base) {
-                let gc = link_gravcomp(model, plan, li);
-                if gc != 0.0 {
-                    builder = builder.gravity_scale((1.0 - gc) as f32);
-                }
-            }
-            link_body.push(world.bodies.insert(builder.build()));
-        }
-
-        // Colliders.
-        if !opt.disable_contact {
-            for (g, geom) in model.geoms.iter().enumerate() {
-                if !rules.geom_collides(g) {
-                    continue;
-                }
-                let gs = geom_shape(model, g)?;
-                let geom_pose = super::math::iso(geom.pos, geom.quat) * gs.in_geom;
-                let pose = plan.body_in_link[geom.body] * geom_pose;
-                let collider = ColliderBuilder::new(gs.shape)
-                    .position(to_pose(&pose))
-                    .density(0.0)
-                    .friction(geom.friction[0] as f32)
-                    .friction_combine_rule(CoefficientCombineRule::Max)
-                    .restitution(0.0)
-                    .user_data(g as u128)
-                    .active_hooks(
-                        ActiveHooks::FILTER_CONTACT_PAIRS | ActiveHooks::MODIFY_SOLVER_CONTACTS,
-                    )
-                    .build();
-                match plan.body_link[geom.body] {
-                    Some(l) => {
-                        world.colliders.insert_with_parent(
-                            collider,
-                            link_body[l],
-                            &mut world.bodies,
-                        );
-                    }
-                    None => {
-                        world.colliders.insert(collider);
-                    }
-                }
-            }
-        }
-
-        // Multibody joints.
-        for (li, link) in plan.links.iter().enumerate() {
-            let LinkKind::Jointed {
-                frame1,
-                frame2,
-                axes,
-            } = &link.kind
-            else {
-                continue;
-            };
-            let parent = link.parent.ok_or_else(|| {
-                SimError::InvalidModel("internal: jointed link without parent".into())
-            })?;
-            let mut free = JointAxesMask::empty();
-            for a in axes {
-                free |= axis_mask(a.axis);
-            }
-            let mut b = GenericJointBuilder::new(JointAxesMask::all() - free)
-                .local_frame1(to_pose(frame1))
-                .local_frame2(to_pose(frame2))
-                .contacts_enabled(false);
-            if !opt.disable_limit {
-                let mut softened = false;
-                for a in axes {
-                    let jt = &model.joints[a.joint];
-                    if jt.limited {
-                        if !softened {
-                            // One softness per rapier joint: the first limited axis's.
-                            b = b.softness(limit_softness(
-                                jt.solref_limit,
-                                jt.solimp_limit,
-                                opt.timestep,
-                                config.limit_frequency_scale,
-                            ));
-                            softened = true;
-                        }
-                        let lo = jt.range[0] - jt.reference;
-                        let hi = jt.range[1] - jt.reference;
-                        let (lo, hi) = if a.sign > 0.0 { (lo, hi) } else { (-hi, -lo) };
-                        b = b.limits(joint_axis(a.axis), [lo as f32, hi as f32]);
-                    }
-                }
-            }
-            world
-                .multibody_joints
-                .insert(link_body[parent], link_body[li], b.build(), true)
-                .ok_or_else(|| {
-                    SimError::InvalidModel("internal: rapier rejected a multibody joint".into())
-                })?;
-        }
-
-        // Resolve fixed roots (rapier counts a fixed root as 6 DoF until its first kinematics
-        // pass), then locate every link's DoFs.
-        let mut link_dofs = vec![LinkDofs::Fixed; plan.links.len()];
-        let mut multibodies: Vec<MultibodyIndex> = Vec::new();
-        for (li, link) in plan.links.iter().enumerate() {
-            let Some(id) = world
-                .multibody_joints
-                .rigid_body_link(link_body[li])
-                .copied()
-            else {
-                link_dofs[li] = match link.kind {
-                    LinkKind::FreeRoot { .. } => LinkDofs::LoneBody,
-                    _ => LinkDofs::Fixed,
-                };
-                continue;
-            };
-            if !multibodies.contains(&id.multibody) {
-                multibodies.push(id.multibody);
-                if let Some(mb) = world.multibody_joints.get_multibody_mut(id.multibody) {
-                    mb.forward_kinematics(&world.bodies, true);
-                }
-            }
-            let mb = world
-                .multibody_joints
-                .get_multibody(id.multibody)
-                .ok_or_else(|| SimError::InvalidModel("internal: missing multibody".into()))?;
-            let offset: usize = mb.links().take(id.id).map(|l| l.joint().ndofs()).sum();
-            link_dofs[li] = LinkDofs::Multibody {
-                mb: id.multibody,
-                id: id.id,
-                offset,
-            };
-        }
-
-        // Per-DoF damping, armature, friction loss and springs (rapier's 0.1 default damping
-        // on angular DoFs is overwritten with MuJoCo's values, 0 when unset).
-        for &mbi in &multibodies {
-            if let Some(mb) = world.multibody_joints.get_multibody_mut(mbi) {
-                mb.damping_mut().fill(0.0);
-                mb.armature_mut().fill(0.0);
-                mb.frictions_mut().fill(0.0);
-            }
-        }
-        for (j, jt) in model.joints.iter().enumerate() {
-            let place = plan.joints[j];
-            let (link, slots): (usize, Vec<(usize, usize)>) = match place {
-                super::plan::JointPlace::Free { link } => (link, (0..6).map(|k| (k, k)).collect()),
-                super::plan::JointPlace::Axis {
-                    link,
-                    axis,
-                    local_dof,
-                    ..
-                } => (link, vec![(local_dof, axis)]),
-            };
-            let LinkDofs::Multibody { mb, id, offset } = link_dofs[link] else {
-                continue;
-            };
-            let Some(m) = world.multibody_joints.get_multibody_mut(mb) else {
-                continue;
-            };
-            for &(local, _) in &slots {
-                m.damping_mut()[offset + local] = jt.damping as f32;
-                m.armature_mut()[offset + local] = jt.armature as f32;
-                m.frictions_mut()[offset + local] = jt.frictionloss as f32;
-            }
-            if let super::plan::JointPlace::Axis { axis, sign, .. } = place
-                && jt.stiffness != 0.0
-                && matches!(jt.kind, JointKind::Hinge | JointKind::Slide)
-                && let Some(l) = m.link_mut(id)
-            {
-                let rest = sign * (jt.springref - jt.reference);
-                l.joint.set_spring(axis, jt.stiffness as f32, rest as f32);
-            }
-        }
+        insert_multibody_joints(&mut world, model, plan, config, &link_body)?;
+        let (link_dofs, multibodies) = locate_link_dofs(&mut world, plan, &link_body)?;
+        set_dof_parameters(&mut world, model, plan, &link_dofs, &multibodies);
         Ok(World {
             world,
             link_body,
             link_dofs,
             multibodies,
         })
+    }
+}
+
+/// An empty rapier world with the model's gravity and the configured solver settings.
+fn physics_world(model: &Model, rules: &ContactRules, config: &RapierConfig) -> PhysicsWorld {
+    let opt = &model.option;
+    let mut world = PhysicsWorld::new();
+    world.gravity = if opt.disable_gravity {
+        rapier3d::math::Vector::ZERO
+    } else {
+        to_rv(&super::math::vec3(opt.gravity))
+    };
+    let ip = &mut world.integration_parameters;
+    ip.dt = (opt.timestep / config.pipeline_steps(opt.timestep) as f64) as f32;
+    ip.num_solver_iterations = config.substeps(opt.timestep);
+    ip.num_internal_pgs_iterations = config.pgs_iterations.max(1);
+    ip.num_internal_stabilization_iterations = config.stabilization_iterations;
+    ip.max_ccd_substeps = 0;
+    ip.normalized_prediction_distance = (0.02f32).max(2.0 * rules.max_margin() + 0.01);
+    if let Some(f) = config.contact_frequency {
+        ip.contact_softness =
+            SpringCoefficients::new(f as f32, config.contact_damping_ratio as f32);
+        ip.static_contact_softness = ip.contact_softness;
+    }
+    world
+}
+
+/// Inserts one rigid body per plan link at its reference pose; returns their handles.
+fn insert_link_bodies(
+    world: &mut PhysicsWorld,
+    model: &Model,
+    plan: &Plan,
+) -> Vec<RigidBodyHandle> {
+    let ref_poses = reference_link_poses(model, plan);
+    let mut link_body = Vec::with_capacity(plan.links.len());
+    for (li, link) in plan.links.iter().enumerate() {
+        let builder = match link.kind {
+            LinkKind::Base => RigidBodyBuilder::fixed(),
+            _ => RigidBodyBuilder::dynamic()
+                .additional_mass_properties(mass_properties(&link.inertial))
+                .can_sleep(false),
+        };
+        let mut builder = builder.pose(to_pose(&ref_poses[li]));
+        if !matches!(link.kind, LinkKind::Base) {
+            let gc = link_gravcomp(model, plan, li);
+            if gc != 0.0 {
+                builder = builder.gravity_scale((1.0 - gc) as f32);
+            }
+        }
+        link_body.push(world.bodies.insert(builder.build()));
+    }
+    link_body
+}
+
+/// Inserts a collider for every geom that can collide, attached to its link's body (or to
+/// the world for geoms of the world body).
+fn insert_colliders(
+    world: &mut PhysicsWorld,
+    model: &Model,
+    plan: &Plan,
+    rules: &ContactRules,
+    link_body: &[RigidBodyHandle],
+) -> Result<(), SimError> {
+    for (g, geom) in model.geoms.iter().enumerate() {
+        if !rules.geom_collides(g) {
+            continue;
+        }
+        let gs = geom_shape(model, g)?;
+        let geom_pose = super::math::iso(geom.pos, geom.quat) * gs.in_geom;
+        let pose = plan.body_in_link[geom.body] * geom_pose;
+        let collider = ColliderBuilder::new(gs.shape)
+            .position(to_pose(&pose))
+            .density(0.0)
+            .friction(geom.friction[0] as f32)
+            .friction_combine_rule(CoefficientCombineRule::Max)
+            .restitution(0.0)
+            .user_data(g as u128)
+            .active_hooks(ActiveHooks::FILTER_CONTACT_PAIRS | ActiveHooks::MODIFY_SOLVER_CONTACTS)
+            .build();
+        match plan.body_link[geom.body] {
+            Some(l) => {
+                world
+                    .colliders
+                    .insert_with_parent(collider, link_body[l], &mut world.bodies);
+            }
+            None => {
+                world.colliders.insert(collider);
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Joins every jointed link to its parent with a multibody joint that frees its axes.
+fn insert_multibody_joints(
+    world: &mut PhysicsWorld,
+    model: &Model,
+    plan: &Plan,
+    config: &RapierConfig,
+    link_body: &[RigidBodyHandle],
+) -> Result<(), SimError> {
+    for (li, link) in plan.links.iter().enumerate() {
+        let LinkKind::Jointed {
+            frame1,
+            frame2,
+            axes,
+        } = &link.kind
+        else {
+            continue;
+        };
+        let parent = link.parent.ok_or_else(|| {
+            SimError::InvalidModel("internal: jointed link without parent".into())
+        })?;
+        let mut free = JointAxesMask::empty();
+        for a in axes {
+            free |= axis_mask(a.axis);
+        }
+        let mut b = GenericJointBuilder::new(JointAxesMask::all() - free)
+            .local_frame1(to_pose(frame1))
+            .local_frame2(to_pose(frame2))
+            .contacts_enabled(false);
+        if !model.option.disable_limit {
+            b = with_joint_limits(b, model, config, axes);
+        }
+        world
+            .multibody_joints
+            .insert(link_body[parent], link_body[li], b.build(), true)
+            .ok_or_else(|| {
+                SimError::InvalidModel("internal: rapier rejected a multibody joint".into())
+            })?;
+    }
+    Ok(())
+}
+
+/// Adds the limits of the limited joints on `axes` (and the first one's softness) to `b`.
+fn with_joint_limits(
+    mut b: GenericJointBuilder,
+    model: &Model,
+    config: &RapierConfig,
+    axes: &[AxisUse],
+) -> GenericJointBuilder {
+    let mut softened = false;
+    for a in axes {
+        let jt = &model.joints[a.joint];
+        if jt.limited {
+            if !softened {
+                // One softness per rapier joint: the first limited axis's.
+                b = b.softness(limit_softness(
+                    jt.solref_limit,
+                    jt.solimp_limit,
+                    model.option.timestep,
+                    config.limit_frequency_scale,
+                ));
+                softened = true;
+            }
+            let lo = jt.range[0] - jt.reference;
+            let hi = jt.range[1] - jt.reference;
+            let (lo, hi) = if a.sign > 0.0 { (lo, hi) } else { (-hi, -lo) };
+            b = b.limits(joint_axis(a.axis), [lo as f32, hi as f32]);
+        }
+    }
+    b
+}
+
+/// Resolves fixed roots (rapier counts a fixed root as 6 DoF until its first kinematics
+/// pass), then locates every link's DoFs; returns them and the multibodies.
+fn locate_link_dofs(
+    world: &mut PhysicsWorld,
+    plan: &Plan,
+    link_body: &[RigidBodyHandle],
+) -> Result<(Vec<LinkDofs>, Vec<MultibodyIndex>), SimError> {
+    let mut link_dofs = vec![LinkDofs::Fixed; plan.links.len()];
+    let mut multibodies: Vec<MultibodyIndex> = Vec::new();
+    for (li, link) in plan.links.iter().enumerate() {
+        let Some(id) = world
+            .multibody_joints
+            .rigid_body_link(link_body[li])
+            .copied()
+        else {
+            link_dofs[li] = match link.kind {
+                LinkKind::FreeRoot { .. } => LinkDofs::LoneBody,
+                _ => LinkDofs::Fixed,
+            };
+            continue;
+        };
+        if !multibodies.contains(&id.multibody) {
+            multibodies.push(id.multibody);
+            if let Some(mb) = world.multibody_joints.get_multibody_mut(id.multibody) {
+                mb.forward_kinematics(&world.bodies, true);
+            }
+        }
+        let mb = world
+            .multibody_joints
+            .get_multibody(id.multibody)
+            .ok_or_else(|| SimError::InvalidModel("internal: missing multibody".into()))?;
+        let offset: usize = mb.links().take(id.id).map(|l| l.joint().ndofs()).sum();
+        link_dofs[li] = LinkDofs::Multibody {
+            mb: id.multibody,
+            id: id.id,
+            offset,
+        };
+    }
+    Ok((link_dofs, multibodies))
+}
+
+/// Per-DoF damping, armature, friction loss and springs (rapier's 0.1 default damping
+/// on angular DoFs is overwritten with MuJoCo's values, 0 when unset).
+fn set_dof_parameters(
+    world: &mut PhysicsWorld,
+    model: &Model,
+    plan: &Plan,
+    link_dofs: &[LinkDofs],
+    multibodies: &[MultibodyIndex],
+) {
+    for &mbi in multibodies {
+        if let Some(mb) = world.multibody_joints.get_multibody_mut(mbi) {
+            mb.damping_mut().fill(0.0);
+            mb.armature_mut().fill(0.0);
+            mb.frictions_mut().fill(0.0);
+        }
+    }
+    for (j, jt) in model.joints.iter().enumerate() {
+        let place = plan.joints[j];
+        let (link, slots): (usize, Vec<(usize, usize)>) = match place {
+            super::plan::JointPlace::Free { link } => (link, (0..6).map(|k| (k, k)).collect()),
+            super::plan::JointPlace::Axis {
+                link,
+                axis,
+                local_dof,
+                ..
+            } => (link, vec![(local_dof, axis)]),
+        };
+        let LinkDofs::Multibody { mb, id, offset } = link_dofs[link] else {
+            continue;
+        };
+        let Some(m) = world.multibody_joints.get_multibody_mut(mb) else {
+            continue;
+        };
+        for &(local, _) in &slots {
+            m.damping_mut()[offset + local] = jt.damping as f32;
+            m.armature_mut()[offset + local] = jt.armature as f32;
+            m.frictions_mut()[offset + local] = jt.frictionloss as f32;
+        }
+        if let super::plan::JointPlace::Axis { axis, sign, .. } = place
+            && jt.stiffness != 0.0
+            && matches!(jt.kind, JointKind::Hinge | JointKind::Slide)
+            && let Some(l) = m.link_mut(id)
+        {
+            let rest = sign * (jt.springref - jt.reference);
+            l.joint.set_spring(axis, jt.stiffness as f32, rest as f32);
+        }
     }
 }
 
