@@ -936,12 +936,54 @@ pub fn run_with(
         source,
     };
     let model = Arc::new(reference.build_model()?);
+    check_dimensions(&model, reference)?;
+    let model_err = compare_model(&model, &reference.model);
+    let mut sim = make(model.clone()).map_err(sim_err)?;
+    sim.set_state(&reference.initial_qpos, &reference.initial_qvel)
+        .map_err(sim_err)?;
+    let (ours, work_ours) = record_trajectory(&model, reference, sim.as_mut()).map_err(sim_err)?;
+    let limits = RowLimits::new(&model, reference);
+    let window = window_errors(&model, reference, &ours, &limits);
+    let contact_pairs = match &reference.contacts {
+        Some(theirs) => {
+            let mine =
+                contacts_at_reference_states(reference, make(model.clone()).map_err(sim_err)?)
+                    .map_err(sim_err)?;
+            compare_contacts(&model, reference, theirs, &mine, &limits)?
+        }
+        None => Vec::new(),
+    };
+    let compared = Compared {
+        ours,
+        work_ours,
+        model_err,
+        window,
+        contact_pairs,
+    };
+    let metrics = build_metrics(&model, reference, compared);
+    let kind = reference.kind();
+    let checks = checks(reference, kind, backend, &metrics);
+    let pass = checks.iter().all(|c| c.pass);
+    Ok(Report {
+        scenario: reference.scenario.clone(),
+        kind,
+        backend,
+        reference_integrator: reference.opt.integrator.clone(),
+        timestep: reference.opt.timestep,
+        metrics,
+        checks,
+        pass,
+    })
+}
+
+/// Errors unless our model has the reference's nq, nv and nu.
+fn check_dimensions(model: &Model, reference: &Reference) -> Result<(), CrosscheckError> {
     if model.nq != reference.model.nq
         || model.nv != reference.model.nv
         || model.nu != reference.model.nu
     {
         return Err(CrosscheckError::Format {
-            scenario: scenario.clone(),
+            scenario: reference.scenario.clone(),
             what: format!(
                 "our model has nq {}, nv {}, nu {}; the reference has {}, {}, {}",
                 model.nq,
@@ -953,55 +995,65 @@ pub fn run_with(
             ),
         });
     }
-    let (mass_err, inertia_err) = compare_model(&model, &reference.model);
-    let mut sim = make(model.clone()).map_err(sim_err)?;
-    sim.set_state(&reference.initial_qpos, &reference.initial_qvel)
-        .map_err(sim_err)?;
+    Ok(())
+}
 
+/// Steps `sim` through the reference's controls; returns our trajectory (one entry per
+/// reference row) and the cumulative actuator work at each row.
+fn record_trajectory(
+    model: &Model,
+    reference: &Reference,
+    sim: &mut dyn Simulator,
+) -> Result<(Recorded, Vec<f64>), SimError> {
     let rows = reference.qpos.len();
     let mut ours = Recorded::new(rows);
     let mut work_ours = vec![0.0; rows];
-    ours.push(sim.as_ref());
+    ours.push(sim);
     let mut row = 0;
     for ctrl in &reference.ctrl {
         for _ in 0..reference.frame_skip {
             let before = sim.qpos().to_vec();
-            sim.step(ctrl).map_err(sim_err)?;
+            sim.step(ctrl)?;
             row += 1;
             work_ours[row] = work_ours[row - 1]
-                + actuator_work(&model, sim.actuator_force(), &before, sim.qpos());
-            ours.push(sim.as_ref());
+                + actuator_work(model, sim.actuator_force(), &before, sim.qpos());
+            ours.push(sim);
         }
     }
-    let limits = RowLimits::new(&model, reference);
-    let (max_dqpos_window, max_dqvel_window) = window_errors(&model, reference, &ours, &limits);
-    let contact_pairs = match &reference.contacts {
-        Some(theirs) => {
-            let mine =
-                contacts_at_reference_states(reference, make(model.clone()).map_err(sim_err)?)
-                    .map_err(sim_err)?;
-            compare_contacts(&model, reference, theirs, &mine, &limits)?
-        }
-        None => Vec::new(),
-    };
-    let Recorded {
-        qpos: ours_qpos,
-        com: ours_com,
-        energy: ours_energy,
-        ncon: ours_ncon,
-        height: ours_height,
-        ..
-    } = ours;
+    Ok((ours, work_ours))
+}
 
-    // Pointwise comparison.
+/// What a run produced besides the reference, before it becomes [`Metrics`].
+struct Compared {
+    ours: Recorded,
+    work_ours: Vec<f64>,
+    /// Largest relative body mass and principal inertia errors.
+    model_err: (f64, f64),
+    /// Largest qpos and qvel errors inside the window.
+    window: (f64, f64),
+    contact_pairs: Vec<ContactStats>,
+}
+
+/// Pointwise maxima of our trajectory against the reference's.
+struct Pointwise {
+    max_1s: f64,
+    max_all: f64,
+    max_time: f64,
+    com_max: f64,
+    com_sq: f64,
+    e_diff: f64,
+}
+
+/// Compares our qpos, centre of mass and energy with the reference's row by row.
+fn pointwise(reference: &Reference, ours: &Recorded) -> Pointwise {
     let mut max_1s = 0.0f64;
     let mut max_all = 0.0f64;
     let mut max_time = 0.0;
     let mut com_max = 0.0f64;
     let mut com_sq = 0.0;
     let mut e_diff = 0.0f64;
-    for i in 0..rows {
-        let d = ours_qpos[i]
+    for i in 0..reference.qpos.len() {
+        let d = ours.qpos[i]
             .iter()
             .zip(&reference.qpos[i])
             .map(|(a, b)| (a - b).abs())
@@ -1014,40 +1066,59 @@ pub fn run_with(
             max_time = reference.time[i];
         }
         let dc = (0..3)
-            .map(|k| (ours_com[i][k] - reference.com[i][k]).powi(2))
+            .map(|k| (ours.com[i][k] - reference.com[i][k]).powi(2))
             .sum::<f64>()
             .sqrt();
         com_max = com_max.max(dc);
         com_sq += dc * dc;
         let et =
-            ours_energy[i][0] + ours_energy[i][1] - reference.energy[i][0] - reference.energy[i][1];
+            ours.energy[i][0] + ours.energy[i][1] - reference.energy[i][0] - reference.energy[i][1];
         e_diff = e_diff.max(et.abs());
     }
-    // Energy drift (E − W − E0) for both.
-    let mut work_ref = vec![0.0; rows];
-    {
-        let mut r = 0;
-        for ctrl in &reference.ctrl {
-            let forces: Vec<f64> = model
-                .actuators
-                .iter()
-                .zip(ctrl)
-                .map(|(a, c)| {
-                    let c = if a.ctrllimited {
-                        c.clamp(a.ctrlrange[0], a.ctrlrange[1])
-                    } else {
-                        *c
-                    };
-                    a.gear[0] * c
-                })
-                .collect();
-            for _ in 0..reference.frame_skip {
-                r += 1;
-                work_ref[r] = work_ref[r - 1]
-                    + actuator_work(&model, &forces, &reference.qpos[r - 1], &reference.qpos[r]);
-            }
+    Pointwise {
+        max_1s,
+        max_all,
+        max_time,
+        com_max,
+        com_sq,
+        e_diff,
+    }
+}
+
+/// Cumulative actuator work along the reference trajectory (its controls, clamped to the
+/// control range, times the gear).
+fn reference_work(model: &Model, reference: &Reference) -> Vec<f64> {
+    let mut work_ref = vec![0.0; reference.qpos.len()];
+    let mut r = 0;
+    for ctrl in &reference.ctrl {
+        let forces: Vec<f64> = model
+            .actuators
+            .iter()
+            .zip(ctrl)
+            .map(|(a, c)| {
+                let c = if a.ctrllimited {
+                    c.clamp(a.ctrlrange[0], a.ctrlrange[1])
+                } else {
+                    *c
+                };
+                a.gear[0] * c
+            })
+            .collect();
+        for _ in 0..reference.frame_skip {
+            r += 1;
+            work_ref[r] = work_ref[r - 1]
+                + actuator_work(model, &forces, &reference.qpos[r - 1], &reference.qpos[r]);
         }
     }
+    work_ref
+}
+
+/// Every metric of a run against the reference.
+fn build_metrics(model: &Model, reference: &Reference, c: Compared) -> Metrics {
+    let rows = reference.qpos.len();
+    let p = pointwise(reference, &c.ours);
+    // Energy drift (E − W − E0) for both.
+    let work_ref = reference_work(model, reference);
     let drift = |e: &[[f64; 2]], w: &[f64]| {
         let e0 = e[0][0] + e[0][1];
         e.iter()
@@ -1056,14 +1127,21 @@ pub fn run_with(
             .fold(0.0, f64::max)
     };
     let first = |n: &[usize]| n.iter().position(|&c| c > 0).map(|i| reference.time[i]);
+    let Recorded {
+        qpos: ours_qpos,
+        energy: ours_energy,
+        ncon: ours_ncon,
+        height: ours_height,
+        ..
+    } = c.ours;
     let last = rows - 1;
-    let metrics = Metrics {
+    Metrics {
         physics_steps: last,
-        max_dqpos_first_1s: max_1s,
-        max_dqpos_all: max_all,
-        max_dqpos_time: max_time,
-        com_max_err: com_max,
-        com_rms_err: (com_sq / rows as f64).sqrt(),
+        max_dqpos_first_1s: p.max_1s,
+        max_dqpos_all: p.max_all,
+        max_dqpos_time: p.max_time,
+        com_max_err: p.com_max,
+        com_rms_err: (p.com_sq / rows as f64).sqrt(),
         first_contact_ref: first(&reference.ncon),
         first_contact_ours: first(&ours_ncon),
         final_qpos_ref: reference.qpos[last].clone(),
@@ -1076,50 +1154,72 @@ pub fn run_with(
             - ours_qpos[0].first().copied().unwrap_or(0.0),
         energy_ref: [reference.energy[0], reference.energy[last]],
         energy_ours: [ours_energy[0], ours_energy[last]],
-        energy_max_abs_diff: e_diff,
+        energy_max_abs_diff: p.e_diff,
         energy_drift_ref: drift(&reference.energy, &work_ref),
-        energy_drift_ours: drift(&ours_energy, &work_ours),
-        mass_max_rel_err: mass_err,
-        inertia_max_rel_err: inertia_err,
+        energy_drift_ours: drift(&ours_energy, &c.work_ours),
+        mass_max_rel_err: c.model_err.0,
+        inertia_max_rel_err: c.model_err.1,
         total_mass_ref: reference.model.total_mass,
         total_mass_ours: model.total_mass(),
         mean_ncon_ref: reference.ncon.iter().sum::<usize>() as f64 / rows as f64,
         mean_ncon_ours: ours_ncon.iter().sum::<usize>() as f64 / rows as f64,
         window_s: reference.window.as_ref().map(|w| w.seconds),
-        max_dqpos_window,
-        max_dqvel_window,
-        contact_pairs,
-    };
-    let kind = reference.kind();
-    let tol = tolerance(kind, backend);
-    let mut checks = Vec::new();
-    let scenario_name = reference.scenario.as_str();
-    let mut check = |name: &str, value: f64, limit: f64| {
+        max_dqpos_window: c.window.0,
+        max_dqvel_window: c.window.1,
+        contact_pairs: c.contact_pairs,
+    }
+}
+
+/// The checks of one scenario and backend, each against its limit (or its override in
+/// [`OVERRIDES`]).
+struct CheckList<'a> {
+    scenario: &'a str,
+    backend: Backend,
+    checks: Vec<Check>,
+}
+
+impl CheckList<'_> {
+    fn check(&mut self, name: &str, value: f64, limit: f64) {
         let over = OVERRIDES
             .iter()
-            .find(|(s, b, c, _, _)| *s == scenario_name && *b == backend && *c == name);
+            .find(|(s, b, c, _, _)| *s == self.scenario && *b == self.backend && *c == name);
         let (limit, note) = match over {
             Some((_, _, _, l, why)) => (*l, Some((*why).to_string())),
             None => (limit, None),
         };
-        checks.push(Check {
+        self.checks.push(Check {
             name: name.to_string(),
             value,
             limit,
             pass: value <= limit,
             note,
         });
+    }
+}
+
+/// Checks the metrics against the tolerance row of `kind` and `backend`.
+fn checks(
+    reference: &Reference,
+    kind: ScenarioKind,
+    backend: Backend,
+    metrics: &Metrics,
+) -> Vec<Check> {
+    let tol = tolerance(kind, backend);
+    let mut list = CheckList {
+        scenario: reference.scenario.as_str(),
+        backend,
+        checks: Vec::new(),
     };
-    check("mass_rel", metrics.mass_max_rel_err, tol.model_rel);
-    check("inertia_rel", metrics.inertia_max_rel_err, tol.model_rel);
+    list.check("mass_rel", metrics.mass_max_rel_err, tol.model_rel);
+    list.check("inertia_rel", metrics.inertia_max_rel_err, tol.model_rel);
     if let Some(l) = tol.qpos_first_1s {
-        check("qpos_first_1s", metrics.max_dqpos_first_1s, l);
+        list.check("qpos_first_1s", metrics.max_dqpos_first_1s, l);
     }
     if let Some(l) = tol.qpos_all {
-        check("qpos_all", metrics.max_dqpos_all, l);
+        list.check("qpos_all", metrics.max_dqpos_all, l);
     }
     if let Some(l) = tol.x_displacement_rel {
-        check(
+        list.check(
             "x_displacement_rel",
             rel_err(metrics.x_displacement_ours, metrics.x_displacement_ref),
             l,
@@ -1131,10 +1231,10 @@ pub fn run_with(
             (None, None) => 0.0,
             _ => f64::INFINITY,
         };
-        check("first_contact_s", v, l);
+        list.check("first_contact_s", v, l);
     }
     if let Some(l) = tol.rest_height {
-        check(
+        list.check(
             "rest_height_m",
             (metrics.final_height_ours - metrics.final_height_ref).abs(),
             l,
@@ -1146,35 +1246,30 @@ pub fn run_with(
         } else {
             coarse
         };
-        check("qpos_window", metrics.max_dqpos_window, l);
-        check("qvel_window", metrics.max_dqvel_window, l);
+        list.check("qpos_window", metrics.max_dqpos_window, l);
+        list.check("qvel_window", metrics.max_dqvel_window, l);
     }
+    contact_checks(&mut list, &tol, metrics);
+    list.checks
+}
+
+/// The per-pair contact checks.
+fn contact_checks(list: &mut CheckList<'_>, tol: &Tolerance, metrics: &Metrics) {
     for c in &metrics.contact_pairs {
         if let Some(l) = tol.contact_count {
-            check(
+            list.check(
                 &format!("contacts_{}_count_mismatch", c.pair),
                 c.count_mismatch as f64,
                 l,
             );
         }
         if let Some(l) = tol.contact_pos {
-            check(&format!("contacts_{}_pos_m", c.pair), c.max_pos_err, l);
+            list.check(&format!("contacts_{}_pos_m", c.pair), c.max_pos_err, l);
         }
         if let Some(l) = tol.contact_depth {
-            check(&format!("contacts_{}_depth_m", c.pair), c.max_depth_err, l);
+            list.check(&format!("contacts_{}_depth_m", c.pair), c.max_depth_err, l);
         }
     }
-    let pass = checks.iter().all(|c| c.pass);
-    Ok(Report {
-        scenario: reference.scenario.clone(),
-        kind,
-        backend,
-        reference_integrator: reference.opt.integrator.clone(),
-        timestep: reference.opt.timestep,
-        metrics,
-        checks,
-        pass,
-    })
 }
 
 /// Our trajectory, one entry per reference row.
