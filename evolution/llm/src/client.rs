@@ -36,6 +36,11 @@ use crate::wire::{
 
 /// Longest error body kept in a log record or an error message, in characters.
 const BODY_SNIPPET_CHARS: usize = 4000;
+/// How long an idle pooled connection may be reused. Below the keep-alive of common servers
+/// (llama.cpp's `llama-server` closes idle connections after 5 s): reusing a connection the
+/// server is closing at that moment fails the request with "connection closed before message
+/// completed" — a spurious transport error and a retry between calls a few seconds apart.
+const POOL_IDLE: Duration = Duration::from_secs(2);
 
 /// One chat request; `None` fields take the client's config.
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -286,6 +291,7 @@ impl LlmClient {
         let mut builder = reqwest::blocking::Client::builder()
             .timeout(Duration::from_secs_f64(config.idle_timeout_s))
             .connect_timeout(Duration::from_secs_f64(config.connect_timeout_s))
+            .pool_idle_timeout(POOL_IDLE)
             .user_agent(concat!("morphogen-llm/", env!("CARGO_PKG_VERSION")));
         if is_loopback(&base) {
             builder = builder.no_proxy();
